@@ -1,0 +1,98 @@
+cmake_minimum_required(VERSION 3.22)
+project(cagewarp LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+option(CAGEWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+if(CAGEWARP_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TinyGLTF REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(glm REQUIRED)
+find_package(glfw3 3.3 REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+# Resources (shaders, assets) are found relative to the executable first, then the source tree,
+# so the executable works from any working directory.
+set(CAGEWARP_SOURCE_DIR_DEFINE CAGEWARP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# ---- core: geometry, coordinates, weight matrices, file formats. No OpenGL. ----
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
+add_library(cagewarp_core STATIC ${CORE_SOURCES})
+target_include_directories(cagewarp_core PUBLIC ${CMAKE_SOURCE_DIR})
+target_compile_definitions(cagewarp_core PUBLIC ${CAGEWARP_SOURCE_DIR_DEFINE})
+target_compile_options(cagewarp_core PRIVATE -Wall -Wextra -march=x86-64-v2)
+target_link_libraries(cagewarp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
+                                     PRIVATE TinyGLTF::TinyGLTF)
+
+# ---- render: one renderer, GLFW window and EGL offscreen backends. No ImGui. ----
+file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
+if(RENDER_SOURCES)
+  add_library(cagewarp_render STATIC ${RENDER_SOURCES})
+  target_compile_definitions(cagewarp_render PUBLIC GL_GLEXT_PROTOTYPES)
+  target_compile_options(cagewarp_render PRIVATE -Wall -Wextra)
+  target_link_libraries(cagewarp_render PUBLIC cagewarp_core glm::glm OpenGL::OpenGL OpenGL::EGL glfw)
+endif()
+
+# ---- app: the cagewarp executable (editor + batch commands) ----
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+add_executable(cagewarp ${APP_SOURCES})
+target_compile_options(cagewarp PRIVATE -Wall -Wextra)
+target_link_libraries(cagewarp PRIVATE cagewarp_core)
+if(TARGET cagewarp_render)
+  target_link_libraries(cagewarp PRIVATE cagewarp_render PkgConfig::IMGUI)
+endif()
+
+# ---- asset generator (the default scene is made by this project) ----
+file(GLOB ASSETGEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/assets/generator/*.cpp)
+if(ASSETGEN_SOURCES)
+  add_executable(make_assets ${ASSETGEN_SOURCES})
+  target_link_libraries(make_assets PRIVATE cagewarp_core)
+endif()
+
+# ---- tests: one GoogleTest executable per tests/test_*.cpp ----
+enable_testing()
+include(GoogleTest)
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cagewarp_core GTest::gtest_main)
+  if(TARGET cagewarp_render)
+    target_link_libraries(${name} PRIVATE cagewarp_render)
+  endif()
+  target_compile_definitions(${name} PRIVATE CAGEWARP_BINARY="$<TARGET_FILE:cagewarp>"
+                                               CAGEWARP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  add_dependencies(${name} cagewarp)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
+
+# ---- benchmarks (not tests): one executable per tests/bench/bench_*.cpp ----
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/bench_*.cpp)
+foreach(src ${BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE cagewarp_core benchmark::benchmark)
+  if(TARGET cagewarp_render)
+    target_link_libraries(${name} PRIVATE cagewarp_render)
+  endif()
+endforeach()

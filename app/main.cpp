@@ -1,0 +1,37 @@
+// cagewarp: interactive editor and batch commands for interpolation-based mesh deformation.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "app/commands.h"
+#include "core/error.h"
+
+static void print_usage() {
+  std::printf(
+      "usage: cagewarp [MESH [--cage CAGE] | SCENE.json]    open the editor (default scene without arguments)\n"
+      "       cagewarp deform MESH --cage CAGE --pose POSED --coords METHOD -o OUT\n"
+      "       cagewarp render [SCENE.json | MESH --cage CAGE --pose POSED] -o shot.png [--size WxH]\n"
+      "run `cagewarp COMMAND --help` for a command's options\n");
+}
+
+int main(int argc, char** argv) {
+  try {
+    if (argc >= 2) {
+      const std::string cmd = argv[1];
+      if (cmd == "deform") return cw::app::run_deform(argc - 2, argv + 2);
+      if (cmd == "render") return cw::app::run_render(argc - 2, argv + 2);
+      if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+        print_usage();
+        return 0;
+      }
+    }
+    return cw::app::run_editor(argc - 1, argv + 1);
+  } catch (const cw::Error& e) {
+    std::fprintf(stderr, "cagewarp: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "cagewarp: internal error: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,19 @@
+#pragma once
+// Locates bundled resources (assets/, shaders/) so the executable works from any working directory:
+// $CAGEWARP_DATA, then next to / above the executable, then the source tree it was built from.
+#include <string>
+
+namespace cw {
+
+// Absolute path of a resource such as "assets/default_scene.json" or "shaders/mesh.vert";
+// throws cw::Error when it cannot be found.
+std::string resource_path(const std::string& relative);
+
+// Writes `bytes` to `path` atomically: a temp file in the same folder, then rename.
+// On failure the existing file is untouched and cw::Error names the path.
+void write_file_atomic(const std::string& path, const std::string& bytes);
+
+// File extension in lower case, without the dot ("obj", "gltf", "glb", ...).
+std::string lower_extension(const std::string& path);
+
+}  // namespace cw
