@@ -54,10 +54,17 @@ if(RENDER_SOURCES)
 endif()
 
 # ---- app: the cagewarp executable (editor + batch commands) ----
+# The editor's document logic (edit commands + undo history, script parser) has no GL or ImGui, so
+# it is a library the tests link directly.
+set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURCE_DIR}/app/script.cpp)
+add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
+target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
+target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
+list(REMOVE_ITEM APP_SOURCES ${EDITOR_MODEL_SOURCES})
 add_executable(cagewarp ${APP_SOURCES})
 target_compile_options(cagewarp PRIVATE -Wall -Wextra)
-target_link_libraries(cagewarp PRIVATE cagewarp_core)
+target_link_libraries(cagewarp PRIVATE cagewarp_editor_model cagewarp_core)
 if(TARGET cagewarp_render)
   target_link_libraries(cagewarp PRIVATE cagewarp_render PkgConfig::IMGUI)
 endif()
@@ -76,7 +83,7 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cagewarp_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE cagewarp_editor_model cagewarp_core GTest::gtest_main)
   if(TARGET cagewarp_render)
     target_link_libraries(${name} PRIVATE cagewarp_render)
   endif()
@@ -85,6 +92,14 @@ foreach(src ${TEST_SOURCES})
   add_dependencies(${name} cagewarp)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# test_assets regenerates the bundled scene and compares it with the committed files
+if(TARGET make_assets AND TARGET test_assets)
+  add_dependencies(test_assets make_assets)
+  target_compile_definitions(test_assets PRIVATE CAGEWARP_MAKE_ASSETS="$<TARGET_FILE:make_assets>")
+  set(ASSETGEN_UNIT_SOURCES ${ASSETGEN_SOURCES})  # the generator's pieces, unit-tested directly
+  list(FILTER ASSETGEN_UNIT_SOURCES EXCLUDE REGEX "make_assets\\.cpp$")
+  target_sources(test_assets PRIVATE ${ASSETGEN_UNIT_SOURCES})
+endif()
 
 # ---- benchmarks (not tests): one executable per tests/bench/bench_*.cpp ----
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/bench_*.cpp)

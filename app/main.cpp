@@ -12,6 +12,7 @@ static void print_usage() {
       "usage: cagewarp [MESH [--cage CAGE] | SCENE.json]    open the editor (default scene without arguments)\n"
       "       cagewarp deform MESH --cage CAGE --pose POSED --coords METHOD -o OUT\n"
       "       cagewarp render [SCENE.json | MESH --cage CAGE --pose POSED] -o shot.png [--size WxH]\n"
+      "       cagewarp export-anim SCENE.json -o out.glb [--fps N] [--frames A:B]\n"
       "run `cagewarp COMMAND --help` for a command's options\n");
 }
 
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
       const std::string cmd = argv[1];
       if (cmd == "deform") return cw::app::run_deform(argc - 2, argv + 2);
       if (cmd == "render") return cw::app::run_render(argc - 2, argv + 2);
+      if (cmd == "export-anim") return cw::app::run_export_anim(argc - 2, argv + 2);
       if (cmd == "--help" || cmd == "-h" || cmd == "help") {
         print_usage();
         return 0;

@@ -17,7 +17,7 @@ enum class CoordMethod { Barycentric, MeanValue, MeanValue2D, Harmonic, Green };
 CoordMethod parse_coord_method(const std::string& name);
 std::string coord_method_name(CoordMethod m);
 
-// Called with progress in [0,1]; return false to cancel (bind then throws cw::Error("cancelled")).
+// Called with progress in [0,1]; return false to cancel (bind then throws cw::Error("bind cancelled")).
 using ProgressFn = std::function<bool(double)>;
 
 struct BindOptions {
@@ -29,7 +29,8 @@ struct BindOptions {
 struct CageBinding {
   CoordMethod method = CoordMethod::MeanValue;
   Eigen::MatrixXd rest_cage;      // #C x 3 cage vertices at bind time
-  Eigen::MatrixXi cage_triangles; // triangulated cage faces (outward)
+  Eigen::MatrixXi cage_triangles; // triangulated cage faces (outward); planar cages: ear-clipped polygon
+  Eigen::MatrixXi cage_edges;     // planar (2D) cages only: polygon edges, counter-clockwise (#E x 2)
   WeightMatrix W;                 // #mesh vertices x #controls
   int outside_count = 0;          // mesh vertices outside the cage (winding number test)
 

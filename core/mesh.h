@@ -16,7 +16,7 @@ struct GltfSource;  // the parsed glTF a mesh came from (gltf_io.h); kept so exp
 struct Mesh {
   Eigen::MatrixXd V;   // #V x 3 positions
   Polygons F;          // polygon faces into V
-  Eigen::MatrixXd UV;  // #UV x 2 texture coordinates (may be empty)
+  Eigen::MatrixXd UV;  // #UV x 2 texture coordinates (may be empty), OBJ convention: v = 0 at the image bottom
   Polygons FUV;        // per-corner indices into UV (empty or same shape as F)
   Eigen::MatrixXd N;   // #N x 3 normals (may be empty)
   Polygons FN;         // per-corner indices into N (empty or same shape as F)

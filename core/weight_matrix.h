@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <cstddef>
+#include <vector>
 
 namespace cw {
 
@@ -30,16 +31,38 @@ class WeightMatrix {
   // columns take part in renormalisation (Green coordinates' face terms are not affine): -1 = all.
   WeightMatrix top_k(int K, bool renormalise = true, Eigen::Index affine_cols = -1) const;
 
-  // out (#rows x 3) = W * C. C is #cols x 3. Multithreaded.
+  // out (#rows x C.cols()) = W * C. C is #cols x k (k = 3 for positions). Multithreaded.
+  // Dense W with k = 3 runs on a single-precision copy of W (half the memory traffic; SIMD, AVX2 when
+  // available) and computes c0 + W (C - c0) with c0 the centroid of C's rows, so rounding scales with
+  // the extent of C, not its distance from the origin: |error| <~ 1e-6 * extent(C).
   void apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const;
   Eigen::MatrixXd apply(const Eigen::MatrixXd& C) const;
+  // Same product entirely in double precision (slower; for reference and error measurements).
+  Eigen::MatrixXd apply_exact(const Eigen::MatrixXd& C) const;
 
+  // Bytes held: the weights (and, for dense W, the float copy used by apply and the row sums).
   std::size_t memory_bytes() const;
 
  private:
   bool sparse_ = false;
   Eigen::MatrixXd D_;
   SparseRowMatrix S_;
+  std::vector<float> Df_;         // column-major float copy of D_ (dense only)
+  Eigen::VectorXd row_sums_;      // D_ row sums (dense only), for the centroid shift in apply
 };
+
+// Deformation error of a top-K matrix against the dense one for controls C: per-vertex distance
+// |W_topk C - W_dense C|, as maximum and root-mean-square, both divided by the bounding-box diagonal
+// of W_dense C. Computed in double precision.
+// SIMD dispatch shared by the fast kernels (here and in mean_value_coordinates.cpp): true when the CPU
+// has AVX2 + FMA, unless set_simd_baseline_only(true) was called (tests use it to run the SSE kernels).
+bool simd_avx2_enabled();
+void set_simd_baseline_only(bool baseline_only);
+
+struct TopKError {
+  double max_relative = 0;
+  double rms_relative = 0;
+};
+TopKError topk_error(const WeightMatrix& dense, const WeightMatrix& topk, const Eigen::MatrixXd& C);
 
 }  // namespace cw

@@ -7,7 +7,11 @@ PKGS="cmake ninja-build g++ pkg-config libglfw3-dev libglm-dev libimgui-dev libt
 libeigen3-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0 libgtest-dev libbenchmark-dev libstb-dev
 xvfb xauth nodejs npm"
 missing=""
-for p in $PKGS; do dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"; done
+for p in $PKGS; do
+  # node/npm may come from another distribution of Node.js (whose nodejs package conflicts with Debian's npm)
+  case "$p" in nodejs) command -v node >/dev/null 2>&1 && continue ;; npm) command -v npm >/dev/null 2>&1 && continue ;; esac
+  dpkg -s "$p" >/dev/null 2>&1 || missing="$missing $p"
+done
 if [ -n "$missing" ]; then
   SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   echo "installing:$missing"

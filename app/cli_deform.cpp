@@ -1,0 +1,277 @@
+// `cagewarp deform`: batch deformation of a mesh by a posed cage (or a deformer stack), written to
+// OBJ / glTF / GLB. Every input problem ends the command with one line on stderr naming the file; the
+// output is written atomically after all validation and computation, so an existing file is never
+// clobbered or left half-written.
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "app/commands.h"
+#include "core/cage_2d.h"
+#include "core/cage_binding.h"
+#include "core/cage_validation.h"
+#include "core/deformer_stack.h"
+#include "core/error.h"
+#include "core/mesh_io.h"
+#include "core/resources.h"
+
+namespace cw::app {
+
+namespace {
+
+const char* const kUsage =
+    "usage: cagewarp deform MESH --cage CAGE --pose POSED_CAGE [--coords METHOD] -o OUT [options]\n"
+    "       cagewarp deform MESH --stack STACK.json -o OUT [options]\n"
+    "\n"
+    "Deforms MESH by the motion of a cage from CAGE (rest) to POSED_CAGE, or by a deformer stack,\n"
+    "and writes the result to OUT. MESH, CAGE and POSED_CAGE are .obj, .gltf or .glb files; the format\n"
+    "of OUT follows its extension (.obj, .gltf with embedded buffers, or .glb). A glTF MESH written to\n"
+    "glTF keeps its materials, textures and node hierarchy.\n"
+    "\n"
+    "  --cage CAGE        closed, consistently oriented rest cage (an inward cage is flipped, with a warning)\n"
+    "  --pose POSED_CAGE  posed cage: vertex positions by index, same vertex count as CAGE; its faces are\n"
+    "                     ignored (topology comes from CAGE)\n"
+    "  --coords METHOD    cage coordinates: mvc (mean value, default), hc (harmonic), gc (Green),\n"
+    "                     bary (barycentric, tetrahedral cages), mvc2d (2D mean value, planar meshes)\n"
+    "  --stack STACK.json apply a deformer stack instead of a cage (not combinable with --cage/--pose)\n"
+    "  -o, --output OUT   output file (.obj, .gltf or .glb); an existing file is replaced only on success\n"
+    "  --topk K           keep the K largest weights per mesh vertex (sparse weights, rows renormalised)\n"
+    "  --threads N        worker threads for binding (0 = all hardware threads, default)\n"
+    "  --grid N           harmonic coordinates: grid cells along the longest cage axis (default 64)\n"
+    "  --cache DIR        harmonic coordinates: cache solved grids in DIR\n"
+    "  --keep-normals     keep the input normals instead of recomputing them from the deformed mesh\n"
+    "  --quiet            no progress, warnings or summary on stderr (errors are still printed)\n"
+    "  -h, --help         show this help\n"
+    "\n"
+    "Exit status: 0 on success, 1 on bad input (one line on stderr naming the file and the problem).\n";
+
+struct DeformArgs {
+  std::string mesh, cage, pose, stack, output, coords = "mvc", cache;
+  int topk = 0, threads = 0, grid = 64;
+  bool coords_given = false, topk_given = false, grid_given = false, cache_given = false;
+  bool keep_normals = false, quiet = false, help = false;
+};
+
+int parse_int(const std::string& option, const std::string& text, int min_value) {
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || value < min_value || value > 1000000000)
+    throw Error(option, "expects an integer >= " + std::to_string(min_value) + ", got '" + text + "'");
+  return static_cast<int>(value);
+}
+
+DeformArgs parse_args(int argc, char** argv) {
+  DeformArgs a;
+  for (int i = 0; i < argc; ++i) {
+    std::string arg = argv[i];
+    std::string value;
+    bool has_inline_value = false;
+    if (arg.rfind("--", 0) == 0) {
+      const size_t eq = arg.find('=');
+      if (eq != std::string::npos) {
+        value = arg.substr(eq + 1);
+        arg = arg.substr(0, eq);
+        has_inline_value = true;
+      }
+    }
+    auto take = [&]() -> std::string {
+      if (has_inline_value) return value;
+      if (i + 1 >= argc) throw Error(arg, "option needs a value (see cagewarp deform --help)");
+      return argv[++i];
+    };
+    if (arg == "-h" || arg == "--help") a.help = true;
+    else if (arg == "--cage") a.cage = take();
+    else if (arg == "--pose") a.pose = take();
+    else if (arg == "--stack") a.stack = take();
+    else if (arg == "-o" || arg == "--output") a.output = take();
+    else if (arg == "--coords") { a.coords = take(); a.coords_given = true; }
+    else if (arg == "--topk") { a.topk = parse_int(arg, take(), 1); a.topk_given = true; }
+    else if (arg == "--threads") a.threads = parse_int(arg, take(), 0);
+    else if (arg == "--grid") { a.grid = parse_int(arg, take(), 2); a.grid_given = true; }
+    else if (arg == "--cache") { a.cache = take(); a.cache_given = true; }
+    else if (arg == "--keep-normals") a.keep_normals = true;
+    else if (arg == "--quiet" || arg == "-q") a.quiet = true;
+    else if (arg.size() > 1 && arg[0] == '-') throw Error(arg, "unknown option (see cagewarp deform --help)");
+    else if (a.mesh.empty()) a.mesh = arg;
+    else throw Error(arg, "unexpected argument: only one MESH is deformed per command");
+  }
+  if (a.help) return a;
+  if (a.mesh.empty()) throw Error("missing MESH argument (see cagewarp deform --help)");
+  if (a.output.empty()) throw Error("missing -o OUT: the output file (.obj, .gltf or .glb)");
+  if (!a.stack.empty()) {
+    if (!a.cage.empty() || !a.pose.empty()) throw Error("--stack cannot be combined with --cage/--pose");
+    if (a.coords_given || a.topk_given || a.grid_given || a.cache_given)
+      throw Error("--coords, --topk, --grid and --cache apply to cage deformation, not to --stack");
+  } else {
+    if (a.cage.empty()) throw Error("missing --cage CAGE (or --stack STACK.json)");
+    if (a.pose.empty()) throw Error("missing --pose POSED_CAGE");
+  }
+  return a;
+}
+
+// Progress on stderr for binds longer than about a second: one updating line on a terminal,
+// a line per quarter otherwise (logs).
+class BindProgress {
+ public:
+  BindProgress(bool quiet, std::string label) : quiet_(quiet), label_(std::move(label)), tty_(isatty(2) != 0) {}
+  bool operator()(double fraction) {
+    if (quiet_) return true;
+    const double elapsed = seconds_since(start_);
+    if (elapsed < 1.0) return true;
+    const int percent = static_cast<int>(std::min(1.0, std::max(0.0, fraction)) * 100.0);
+    if (tty_) {
+      if (percent != last_percent_) std::fprintf(stderr, "\r%s: %3d%%", label_.c_str(), percent);
+      shown_ = true;
+    } else if (percent / 25 > last_percent_ / 25 || last_percent_ < 0) {
+      std::fprintf(stderr, "%s: %d%%\n", label_.c_str(), percent);
+    }
+    last_percent_ = percent;
+    return true;
+  }
+  void finish() {
+    if (shown_) std::fprintf(stderr, "\r%s: 100%%\n", label_.c_str());
+  }
+  static double seconds_since(std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  }
+
+ private:
+  bool quiet_;
+  std::string label_;
+  bool tty_;
+  bool shown_ = false;
+  int last_percent_ = -1;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+void check_output_path(const std::string& path) {
+  check_mesh_extension(path);
+  namespace fs = std::filesystem;
+  const fs::path parent = fs::path(path).parent_path();
+  std::error_code ec;
+  if (!parent.empty() && !fs::is_directory(parent, ec)) throw Error(path, "output folder does not exist");
+  if (fs::is_directory(path, ec)) throw Error(path, "output path is a folder");
+}
+
+void check_finite(const Eigen::MatrixXd& V, const std::string& what) {
+  if (!V.allFinite())
+    throw Error(what + " produced NaN or infinite positions (mesh vertices exactly on the cage surface?)");
+}
+
+int deform(const DeformArgs& a) {
+  using clock = std::chrono::steady_clock;
+  check_output_path(a.output);  // unknown extension or missing folder: fail before any work
+  check_mesh_extension(a.mesh);
+  CoordMethod method = CoordMethod::MeanValue;
+  if (a.stack.empty()) {
+    check_mesh_extension(a.cage);
+    check_mesh_extension(a.pose);
+    method = parse_coord_method(a.coords);
+  }
+
+  Mesh mesh = load_mesh(a.mesh);
+  Mesh out = mesh;
+  std::string summary;
+  if (!a.stack.empty()) {
+    const DeformerStack stack = DeformerStack::load(a.stack);
+    const auto t0 = clock::now();
+    out.V = stack.apply(mesh);
+    const double deform_s = BindProgress::seconds_since(t0);
+    if (out.V.rows() != mesh.V.rows() || out.V.cols() != 3)
+      throw Error(a.stack, "deformer stack returned the wrong number of positions");
+    check_finite(out.V, a.stack);
+    char line[512];
+    std::snprintf(line, sizeof line, "%d mesh vertices deformed by stack %s; deform %.3f s", mesh.num_vertices(),
+                  a.stack.c_str(), deform_s);
+    summary = line;
+  } else {
+    Mesh cage = load_mesh(a.cage);
+    // A single planar polygon (or a triangle for bary) is a 2D cage: bind_cage validates those itself
+    // (simple polygon, non-zero area); everything else must be a closed, oriented 3D cage.
+    const bool cage_2d = cage.F.size() == 1 && (is_planar_cage(cage) || (method == CoordMethod::Barycentric &&
+                                                                          cage.F[0].size() == 3));
+    const Eigen::Index cage_vertices = cage.V.rows();
+    // glTF splits vertices at seams; weld them so the cage is closed (the pose is mapped the same way).
+    const std::vector<int> kept = cage.gltf ? weld_coincident_vertices(cage) : std::vector<int>{};
+    const CageReport report = cage_2d ? CageReport{} : validate_cage(cage);
+    Mesh pose = load_mesh(a.pose);
+    if (pose.V.rows() != cage_vertices)
+      throw Error(a.pose, "posed cage has " + std::to_string(pose.V.rows()) + " vertices but the cage " + a.cage +
+                              " has " + std::to_string(cage_vertices));
+    if (!kept.empty()) {
+      Eigen::MatrixXd welded(static_cast<Eigen::Index>(kept.size()), 3);
+      for (size_t k = 0; k < kept.size(); ++k) welded.row(static_cast<Eigen::Index>(k)) = pose.V.row(kept[k]);
+      pose.V = std::move(welded);
+    }
+    if (!a.quiet)
+      for (const auto& w : report.warnings) std::fprintf(stderr, "cagewarp: warning: %s\n", w.c_str());
+
+    BindOptions options;
+    options.grid = a.grid;
+    options.threads = a.threads;
+    options.cache_dir = a.cache;
+    BindProgress progress(a.quiet, "binding (" + coord_method_name(method) + ")");
+    const auto t0 = clock::now();
+    CageBinding binding = bind_cage(mesh.V, cage, method, options, [&](double f) { return progress(f); });
+    progress.finish();
+    if (a.topk > 0)
+      binding.W = binding.W.top_k(a.topk, true, method == CoordMethod::Green ? cage.V.rows() : Eigen::Index(-1));
+    const double bind_s = BindProgress::seconds_since(t0);
+    const auto t1 = clock::now();
+    out.V = binding.deform(pose.V);
+    const double deform_s = BindProgress::seconds_since(t1);
+    if (out.V.rows() != mesh.V.rows()) throw Error("binding returned the wrong number of positions");
+    check_finite(out.V, coord_method_name(method) + " deformation");
+    if (!a.quiet && binding.outside_count > 0)
+      std::fprintf(stderr, "cagewarp: warning: %s: %d mesh vertices lie outside the cage %s\n", a.mesh.c_str(),
+                   binding.outside_count, a.cage.c_str());
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%d mesh vertices, cage %d vertices / %d faces, %d vertices outside the cage; %s%s bind %.3f s, "
+                  "deform %.3f s",
+                  mesh.num_vertices(), cage.num_vertices(), cage.num_faces(), binding.outside_count,
+                  coord_method_name(method).c_str(), a.topk > 0 ? (" top-" + std::to_string(a.topk)).c_str() : "",
+                  bind_s, deform_s);
+    summary = line;
+  }
+
+  SaveOptions save;
+  save.recompute_normals = !a.keep_normals;
+  save_mesh(a.output, out, save);
+  if (!a.quiet) std::fprintf(stderr, "cagewarp: %s -> %s\n", summary.c_str(), a.output.c_str());
+  return 0;
+}
+
+std::string one_line(std::string message) {
+  for (char& c : message)
+    if (c == '\n' || c == '\r') c = ' ';
+  return message;
+}
+
+}  // namespace
+
+int run_deform(int argc, char** argv) {
+  try {
+    const DeformArgs args = parse_args(argc, argv);
+    if (args.help) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    return deform(args);
+  } catch (const Error& e) {
+    std::fprintf(stderr, "cagewarp: %s\n", one_line(e.what()).c_str());
+    return 1;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "cagewarp: out of memory\n");
+    return 1;
+  }
+}
+
+}  // namespace cw::app

@@ -1,0 +1,846 @@
+// The editor's frame loop, input handling, actions and scripted mode (panels are in editor_ui.cpp).
+#include "app/editor.h"
+
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#ifndef GL_GLEXT_PROTOTYPES
+#define GL_GLEXT_PROTOTYPES 1
+#endif
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <thread>
+
+#include "app/commands.h"
+#include "core/error.h"
+#include "core/mesh_io.h"
+#include "core/resources.h"
+#include "render/image.h"
+
+namespace fs = std::filesystem;
+
+namespace cw::app {
+
+void apply_editor_theme(float ui_scale);  // editor_ui.cpp
+
+namespace {
+
+glm::vec3 to_glm(const Eigen::Vector3d& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
+Eigen::Vector3d to_eigen(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+Camera camera_from_params(const CameraParams& p) {
+  Camera c;
+  c.target = to_glm(p.target);
+  c.yaw = float(p.yaw);
+  c.pitch = float(std::clamp(p.pitch, -89.0, 89.0));
+  c.distance = float(p.distance);
+  c.fov_y = float(p.fov);
+  return c;
+}
+
+CameraParams params_from_camera(const Camera& c) {
+  CameraParams p;
+  p.target = to_eigen(c.target);
+  p.yaw = c.yaw;
+  p.pitch = c.pitch;
+  p.distance = c.distance;
+  p.fov = c.fov_y;
+  return p;
+}
+
+}  // namespace
+
+Editor::Editor(WindowContext& window, Renderer& renderer, float ui_scale)
+    : window_(window), renderer_(renderer), ui_scale_(ui_scale) {
+  renderer_.style().pixel_scale = ui_scale;
+  panel_w_ = 360.0f * ui_scale;
+}
+
+// ---- messages ----
+
+void Editor::show_info(const std::string& message) {
+  status_ = message;
+  status_is_error_ = false;
+}
+
+void Editor::show_error(const std::string& message, bool modal) {
+  status_ = message;
+  status_is_error_ = true;
+  if (modal) modal_error_ = message;
+}
+
+void Editor::attempt(const std::function<void()>& action, bool modal) {
+  try {
+    action();
+  } catch (const std::exception& e) {
+    show_error(e.what(), modal);
+  }
+}
+
+// ---- document ----
+
+void Editor::open_document(Scene scene) {
+  scene.sanitize_selection();
+  scene_ = std::move(scene);
+  history_.clear();
+  have_request_ = false;
+  bind_error_.clear();
+  bind_seconds_ = 0.0;
+  drag_ = Drag::None;
+  const Eigen::MatrixXd& V = scene_.mesh->V;
+  if (scene_.camera_from_file) {
+    camera_ = camera_from_params(scene_.camera);
+    camera_.scene_radius = float(std::max(0.5 * bbox_diagonal(V), 1e-6));
+  } else {
+    camera_ = Camera{};
+    frame_pending_ = true;  // once the viewport size is known (next layout)
+  }
+  offer_box_cage_ = !scripted_ && !scene_.has_cage();
+  std::string name = scene_.path.empty() ? scene_.mesh_file : scene_.path;
+  show_info("Opened " + fs::path(name).filename().string());
+  glfwSetWindowTitle(window_.window(), ("cagewarp — " + fs::path(name).filename().string()).c_str());
+}
+
+void Editor::open_path(const std::string& path) {
+  if (lower_extension(path) == "json") {
+    open_document(load_scene(path));
+  } else {
+    check_mesh_extension(path);
+    open_document(scene_from_files(path));
+  }
+}
+
+void Editor::execute(std::unique_ptr<EditCommand> command, bool mergeable) {
+  const std::string name = command ? command->name() : "";
+  history_.execute(std::move(command), scene_, mergeable);
+  if (!mergeable) show_info(name);
+}
+
+void Editor::undo() {
+  const std::string name = history_.undo_name();
+  if (history_.undo(scene_)) show_info("Undo " + name);
+  scene_.sanitize_selection();
+}
+
+void Editor::redo() {
+  const std::string name = history_.redo_name();
+  if (history_.redo(scene_)) show_info("Redo " + name);
+  scene_.sanitize_selection();
+}
+
+Eigen::MatrixXd Editor::current_positions() const {
+  Eigen::MatrixXd V = scene_.deformed_vertices();
+  if (scene_.stack && apply_stack_) V = scene_.stack->apply(V, scene_.mesh->F);
+  return V;
+}
+
+void Editor::export_deformed(const std::string& path) {
+  check_mesh_extension(path);
+  if (!scene_.binding_usable() && scene_.has_cage())
+    throw Error(path, "the binding is not ready yet (wait for the bind to finish)");
+  Mesh out = *scene_.mesh;
+  out.V = current_positions();  // CPU W*C: the same weights and controls the GPU draws with
+  save_mesh(path, out);
+  show_info("Exported " + path);
+}
+
+void Editor::save_scene_as(const std::string& path) {
+  scene_.camera = params_from_camera(camera_);
+  save_scene(scene_, path);
+  scene_.path = fs::absolute(path).lexically_normal().string();
+  show_info("Saved " + path);
+}
+
+// ---- selection, picking ----
+
+bool Editor::in_view(float x, float y) const {
+  return x >= view_x_ && y >= view_y_ && x < view_x_ + view_w_ && y < view_y_ + view_h_;
+}
+
+int Editor::pick_handle(float x, float y) const {
+  if (!scene_.has_cage() || !in_view(x, y)) return -1;
+  const glm::vec2 p = to_view(x, y);
+  const float radius = (renderer_.style().handle_size * 0.5f + 5.0f) * ui_scale_;
+  int best = -1;
+  float best_depth = 2.0f;
+  for (Eigen::Index i = 0; i < scene_.posed_cage.rows(); ++i) {
+    bool front = false;
+    const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+    if (!front || s.z < -1.0f || s.z > 1.0f) continue;
+    const float d = std::hypot(s.x - p.x, s.y - p.y);
+    if (d <= radius && s.z < best_depth) {  // front-most handle under the cursor
+      best_depth = s.z;
+      best = int(i);
+    }
+  }
+  return best;
+}
+
+void Editor::select(const std::vector<int>& indices, bool add) {
+  for (int i : indices)
+    if (i < 0 || i >= scene_.cage_vertex_count())
+      throw Error("cage vertex " + std::to_string(i) + " does not exist (the cage has " +
+                  std::to_string(scene_.cage_vertex_count()) + " vertices)");
+  if (!add) scene_.selection.clear();
+  scene_.selection.insert(scene_.selection.end(), indices.begin(), indices.end());
+  scene_.sanitize_selection();
+}
+
+void Editor::select_box(float x0, float y0, float x1, float y1, bool add) {
+  const glm::vec2 a = to_view(std::min(x0, x1), std::min(y0, y1));
+  const glm::vec2 b = to_view(std::max(x0, x1), std::max(y0, y1));
+  std::vector<int> inside;
+  for (Eigen::Index i = 0; i < scene_.posed_cage.rows(); ++i) {
+    bool front = false;
+    const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+    if (front && s.z >= -1.0f && s.z <= 1.0f && s.x >= a.x && s.x <= b.x && s.y >= a.y && s.y <= b.y)
+      inside.push_back(int(i));
+  }
+  select(inside, add);
+}
+
+void Editor::click(float x, float y, bool shift) {
+  const int hit = pick_handle(x, y);
+  if (hit < 0) {
+    if (!shift) scene_.selection.clear();
+    return;
+  }
+  auto& sel = scene_.selection;
+  auto it = std::find(sel.begin(), sel.end(), hit);
+  if (shift) {
+    if (it != sel.end()) sel.erase(it);
+    else select({hit}, true);
+  } else if (it == sel.end()) {
+    select({hit}, false);
+  }
+}
+
+Eigen::Vector3d Editor::selection_centroid() const {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (int i : scene_.selection) c += scene_.posed_cage.row(i).transpose();
+  return scene_.selection.empty() ? c : Eigen::Vector3d(c / double(scene_.selection.size()));
+}
+
+std::optional<Eigen::Vector3d> Editor::view_plane_point(const glm::vec2& p, const Eigen::Vector3d& anchor) const {
+  const Ray ray = camera_.pixel_ray(p.x, p.y, view_w_, view_h_);
+  const glm::vec3 n = camera_.forward();
+  const float denom = glm::dot(ray.direction, n);
+  if (std::abs(denom) < 1e-6f) return std::nullopt;
+  const float t = glm::dot(to_glm(anchor) - ray.origin, n) / denom;
+  if (t <= 0) return std::nullopt;
+  return to_eigen(ray.origin + t * ray.direction);
+}
+
+void Editor::drag_screen(float dx, float dy) {
+  if (scene_.selection.empty()) throw Error("drag-screen: no handles selected");
+  const Eigen::Vector3d anchor = selection_centroid();
+  bool front = false;
+  const glm::vec3 s = camera_.project(to_glm(anchor), view_w_, view_h_, &front);
+  if (!front) throw Error("drag-screen: the selection is behind the camera");
+  auto a = view_plane_point({s.x, s.y}, anchor);
+  auto b = view_plane_point({s.x + dx, s.y + dy}, anchor);
+  if (!a || !b) throw Error("drag-screen: cannot place the drag in the view plane");
+  // Applied in steps, merged into one command, as a mouse drag over several frames would be.
+  const int steps = 4;
+  const Eigen::Vector3d step = (*b - *a) / steps;
+  for (int k = 0; k < steps; ++k) execute(make_move_handles(scene_, scene_.selection, step), true);
+  history_.close_merge();
+}
+
+void Editor::frame_all() {
+  Eigen::MatrixXd P = current_positions();
+  if (scene_.has_cage()) {
+    Eigen::MatrixXd both(P.rows() + scene_.posed_cage.rows(), 3);
+    both << P, scene_.posed_cage;
+    P = both;
+  }
+  camera_.frame(to_glm(bbox_min(P)), to_glm(bbox_max(P)), view_w_ / std::max(view_h_, 1.0f));
+}
+
+void Editor::frame_selection() {
+  if (scene_.selection.empty()) return frame_all();
+  Eigen::MatrixXd P(scene_.selection.size(), 3);
+  for (size_t k = 0; k < scene_.selection.size(); ++k) P.row(Eigen::Index(k)) = scene_.posed_cage.row(scene_.selection[k]);
+  Eigen::Vector3d lo = bbox_min(P), hi = bbox_max(P);
+  const double pad = std::max(0.05 * bbox_diagonal(scene_.mesh->V), 0.5 * (hi - lo).norm());
+  lo.array() -= pad;
+  hi.array() += pad;
+  const float keep_radius = std::max(camera_.scene_radius, float(0.5 * bbox_diagonal(scene_.mesh->V)));
+  camera_.frame(to_glm(lo), to_glm(hi), view_w_ / std::max(view_h_, 1.0f));
+  camera_.scene_radius = keep_radius;  // near/far still cover the whole scene
+}
+
+// ---- per-frame synchronisation ----
+
+void Editor::sync_binding() {
+  if (auto result = binder_.poll()) {
+    if (result->binding && result->inputs.same_as(requested_)) {
+      scene_.binding = result->binding;
+      scene_.binding_inputs = result->inputs;
+      bind_seconds_ = result->seconds;
+      bind_error_.clear();
+      show_info("Bound with " + coord_method_name(result->inputs.method) + " in " +
+                std::to_string(int(result->seconds * 1000)) + " ms");
+    } else if (!result->binding) {
+      bind_error_ = result->error;
+      show_error("Bind failed: " + result->error + (scene_.binding_usable() ? " — keeping the previous binding" : ""));
+    }
+  }
+  if (!scene_.has_cage()) return;
+  const BindInputs wanted = scene_.current_bind_inputs();
+  if (scene_.binding && scene_.binding_inputs.same_as(wanted)) {  // e.g. undo back to a bound state
+    have_request_ = true;
+    requested_ = wanted;
+    return;
+  }
+  if (!have_request_ || !requested_.same_as(wanted)) {
+    requested_ = wanted;
+    have_request_ = true;
+    bind_error_.clear();
+    binder_.start(wanted);
+  }
+}
+
+void Editor::sync_renderer() {
+  if (shown_mesh_ != scene_.mesh) {
+    renderer_.set_mesh(*scene_.mesh);
+    shown_mesh_ = scene_.mesh;
+    shown_binding_.reset();
+    shown_heatmap_column_ = -2;
+    shown_selection_ = {-1};  // set_mesh clears the renderer's selection: resend it
+    positions_dirty_ = true;
+  }
+  if (shown_cage_ != scene_.cage) {
+    if (scene_.cage) renderer_.set_cage(scene_.posed_cage, scene_.cage->F);
+    else renderer_.clear_cage();
+    shown_cage_ = scene_.cage;
+    shown_pose_ = scene_.posed_cage;
+    positions_dirty_ = true;
+  } else if (scene_.cage && shown_pose_ != scene_.posed_cage) {
+    renderer_.set_cage_positions(scene_.posed_cage);
+    shown_pose_ = scene_.posed_cage;
+    positions_dirty_ = true;
+  }
+  const bool use_stack = scene_.stack && apply_stack_;
+  if (use_stack != shown_stack_) {
+    shown_stack_ = use_stack;
+    positions_dirty_ = true;
+    if (!use_stack) shown_binding_.reset();  // back from CPU positions to GPU skinning
+  }
+  const bool usable = scene_.binding_usable();
+  if (use_stack) {
+    if (positions_dirty_) {
+      try {
+        renderer_.set_deformed_positions(current_positions());
+      } catch (const Error& e) {
+        show_error(e.what());
+        apply_stack_ = false;
+      }
+      shown_binding_.reset();
+    }
+  } else if (usable) {
+    if (shown_binding_ != scene_.binding) {
+      renderer_.set_weights(scene_.binding->W);
+      shown_binding_ = scene_.binding;
+      shown_heatmap_column_ = -2;
+      positions_dirty_ = true;
+    }
+    if (positions_dirty_) renderer_.set_controls(scene_.binding->controls(scene_.posed_cage));
+  } else if (shown_binding_) {
+    // The binding no longer fits (new cage or mesh): show the rest mesh until the new one is ready.
+    renderer_.set_mesh(*scene_.mesh);
+    shown_binding_.reset();
+    shown_heatmap_column_ = -2;
+    shown_selection_ = {-1};
+  }
+  positions_dirty_ = false;
+
+  const int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
+  if (column != shown_heatmap_column_) {
+    renderer_.set_heatmap_column(column);
+    shown_heatmap_column_ = column;
+  }
+  if (shown_selection_ != scene_.selection) {
+    renderer_.set_selected_handles(scene_.selection);
+    shown_selection_ = scene_.selection;
+  }
+  renderer_.set_hovered_handle(hovered_);
+}
+
+// ---- input ----
+
+void Editor::handle_viewport_input() {
+  ImGuiIO& io = ImGui::GetIO();
+  const glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
+  const bool mouse_valid = io.MousePos.x > -1e30f;
+  const bool over_view = mouse_valid && in_view(mouse.x, mouse.y) && !io.WantCaptureMouse;
+  hovered_ = (over_view && drag_ == Drag::None) ? pick_handle(mouse.x, mouse.y) : -1;
+
+  if (drag_ == Drag::None && over_view) {
+    const bool box_key = ImGui::IsKeyDown(GLFW_KEY_B);
+    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
+      press_pos_ = last_mouse_ = mouse;
+      drag_moved_ = false;
+      const int hit = io.KeyAlt ? -1 : pick_handle(mouse.x, mouse.y);
+      if (io.KeyCtrl || box_key) {
+        drag_ = Drag::Box;
+        box_add_ = io.KeyShift;
+      } else if (io.KeyAlt || hit < 0) {
+        drag_ = Drag::Orbit;
+      } else {
+        click(mouse.x, mouse.y, io.KeyShift);
+        const bool selected = std::find(scene_.selection.begin(), scene_.selection.end(), hit) != scene_.selection.end();
+        if (selected) {
+          drag_ = Drag::Handles;
+          drag_anchor_ = selection_centroid();
+          auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_);
+          drag_start_hit_ = p ? *p : drag_anchor_;
+          drag_applied_.setZero();
+        }
+      }
+    } else if (ImGui::IsMouseClicked(ImGuiMouseButton_Middle) ||
+               (ImGui::IsMouseClicked(ImGuiMouseButton_Right) && io.KeyShift)) {
+      drag_ = Drag::Pan;
+      last_mouse_ = mouse;
+    } else if (ImGui::IsMouseClicked(ImGuiMouseButton_Right)) {
+      drag_ = Drag::Orbit;
+      last_mouse_ = mouse;
+    }
+    if (io.MouseWheel != 0.0f) camera_.zoom(std::pow(0.88f, io.MouseWheel));
+  }
+
+  const bool any_down = ImGui::IsMouseDown(0) || ImGui::IsMouseDown(1) || ImGui::IsMouseDown(2);
+  const glm::vec2 delta = mouse - last_mouse_;
+  if (glm::length(mouse - press_pos_) > 3.0f) drag_moved_ = true;
+  switch (drag_) {
+    case Drag::Orbit:
+      camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
+      if (!any_down) {
+        if (!drag_moved_ && !io.KeyShift && ImGui::IsMouseReleased(0)) scene_.selection.clear();  // click on empty space
+      }
+      break;
+    case Drag::Pan:
+      camera_.pan(delta.x, delta.y, view_h_);
+      break;
+    case Drag::Handles:
+      if (drag_moved_ && !scene_.selection.empty()) {
+        if (auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_)) {
+          Eigen::Vector3d total = *p - drag_start_hit_;
+          // X / Y / Z held: constrain to that world axis.
+          for (int axis = 0; axis < 3; ++axis)
+            if (ImGui::IsKeyDown(GLFW_KEY_X + axis)) {
+              const double along = total[axis];
+              total.setZero();
+              total[axis] = along;
+            }
+          const Eigen::Vector3d step = total - drag_applied_;
+          if (step.norm() > 0) {
+            attempt([&] { execute(make_move_handles(scene_, scene_.selection, step), true); });
+            drag_applied_ = total;
+          }
+        }
+      }
+      break;
+    case Drag::Box: {
+      ImDrawList* dl = ImGui::GetForegroundDrawList();
+      dl->AddRectFilled(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 40));
+      dl->AddRect(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 220));
+      if (!ImGui::IsMouseDown(0)) select_box(press_pos_.x, press_pos_.y, mouse.x, mouse.y, box_add_);
+      break;
+    }
+    case Drag::None:
+      break;
+  }
+  last_mouse_ = mouse;
+  if (drag_ != Drag::None && !any_down) {
+    if (drag_ == Drag::Handles) {
+      history_.close_merge();
+      if (drag_moved_) show_info(history_.undo_name());
+    }
+    drag_ = Drag::None;
+  }
+}
+
+void Editor::handle_shortcuts() {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  const bool ctrl = io.KeyCtrl || io.KeySuper;
+  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  if (ctrl && pressed(GLFW_KEY_Z)) io.KeyShift ? redo() : undo();
+  if (ctrl && pressed(GLFW_KEY_Y)) redo();
+  if (ctrl && pressed(GLFW_KEY_O)) open_file_dialog(FileAction::Open);
+  if (ctrl && pressed(GLFW_KEY_S)) {
+    if (io.KeyShift || scene_.path.empty()) open_file_dialog(FileAction::SaveScene);
+    else attempt([&] { save_scene_as(scene_.path); }, true);
+  }
+  if (ctrl && pressed(GLFW_KEY_E)) open_file_dialog(FileAction::Export);
+  if (ctrl && pressed(GLFW_KEY_Q)) quit_ = true;
+  if (ctrl && pressed(GLFW_KEY_A)) {
+    std::vector<int> all(size_t(scene_.cage_vertex_count()));
+    for (size_t i = 0; i < all.size(); ++i) all[i] = int(i);
+    scene_.selection = all;
+  }
+  if (ctrl || io.WantCaptureKeyboard) return;
+  if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) frame_all();
+  if (pressed(GLFW_KEY_PERIOD) || pressed(GLFW_KEY_KP_DECIMAL)) frame_selection();
+  if (pressed(GLFW_KEY_ESCAPE)) scene_.selection.clear();
+  if (pressed(GLFW_KEY_H)) show_heatmap_ = !show_heatmap_;
+}
+
+void Editor::handle_drops() {
+  if (dropped_.empty()) return;
+  std::vector<std::string> files;
+  files.swap(dropped_);
+  for (const std::string& path : files) {
+    if (lower_extension(path) == "json") {
+      attempt([&] { open_path(path); }, true);
+    } else if (is_mesh_extension(path)) {
+      drop_pending_ = path;  // ask: mesh, cage or pose?
+    } else {
+      show_error(path + ": not a scene (.json) or mesh (.obj, .gltf, .glb)", true);
+    }
+  }
+}
+
+// ---- frame ----
+
+void Editor::layout() {
+  const ImGuiIO& io = ImGui::GetIO();
+  view_x_ = 0.0f;
+  view_y_ = ImGui::GetFrameHeight();  // below the main menu bar
+  view_w_ = std::max(io.DisplaySize.x - panel_w_, 64.0f);
+  view_h_ = std::max(io.DisplaySize.y - view_y_, 64.0f);
+}
+
+void Editor::frame() {
+  const auto frame_start = std::chrono::steady_clock::now();
+  if (glfwWindowShouldClose(window_.window())) quit_ = true;
+
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  layout();
+  if (frame_pending_) {
+    frame_all();
+    frame_pending_ = false;
+  }
+  handle_drops();
+  draw_ui();
+  handle_shortcuts();
+  handle_viewport_input();
+  sync_binding();
+  scene_.sanitize_selection();
+  try {
+    sync_renderer();
+  } catch (const std::exception& e) {
+    show_error(e.what());
+  }
+  ImGui::Render();
+
+  int fb_w = 0, fb_h = 0;
+  window_.framebuffer_size(fb_w, fb_h);
+  const ImGuiIO& io = ImGui::GetIO();
+  const float sx = io.DisplaySize.x > 0 ? fb_w / io.DisplaySize.x : 1.0f;
+  const float sy = io.DisplaySize.y > 0 ? fb_h / io.DisplaySize.y : 1.0f;
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glViewport(0, 0, fb_w, fb_h);
+  glClearColor(0.09f, 0.095f, 0.11f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  // The 3D view fills the window left of the inspector, from the bottom edge to the menu bar
+  // (GL's viewport origin is bottom-left); the status bar overlays its bottom strip.
+  renderer_.draw(camera_, std::max(1, int(view_w_ * sx)), std::max(1, int(view_h_ * sy)));
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  if (!screenshot_path_.empty()) capture_screenshot(fb_w, fb_h);
+  window_.swap_buffers();
+  // Work time of a frame (not the idle wait between frames), smoothed for the status bar.
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
+  frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
+}
+
+void Editor::capture_screenshot(int fb_width, int fb_height) {
+  const std::string path = screenshot_path_;
+  screenshot_path_.clear();
+  Image image;
+  image.width = fb_width;
+  image.height = fb_height;
+  image.rgba.resize(size_t(fb_width) * fb_height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, fb_width, fb_height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+  // GL rows start at the bottom; PNG rows at the top.
+  const size_t row = size_t(fb_width) * 4;
+  for (int y = 0; y < fb_height / 2; ++y)
+    std::swap_ranges(image.rgba.begin() + y * row, image.rgba.begin() + (y + 1) * row,
+                     image.rgba.begin() + (fb_height - 1 - y) * row);
+  for (size_t i = 3; i < image.rgba.size(); i += 4) image.rgba[i] = 255;
+  try {
+    write_png(path, image);
+    show_info("Saved screenshot " + path);
+  } catch (const Error& e) {
+    screenshot_error_ = e.what();
+    show_error(e.what(), true);
+  }
+}
+
+// ---- scripted mode ----
+
+int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path) {
+  auto settle = [&](int frames) {
+    // Render frames until no bind is pending (binds run off the UI thread, as in interactive use).
+    for (int f = 0; f < frames || binder_.pending(); ++f) {
+      window_.poll_events();
+      frame();
+      if (binder_.busy()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  scripted_ = true;
+  offer_box_cage_ = false;
+  settle(3);
+  for (const ScriptCommand& c : commands) {
+    const std::string where = script_path + ":" + std::to_string(c.line);
+    try {
+      if (!bind_error_.empty() && scene_.has_cage() && !scene_.binding_usable())
+        throw Error("the scene could not be bound: " + bind_error_);
+      const auto& n = c.numbers;
+      const std::string& v = c.verb;
+      if (v == "select" || v == "select-add") {
+        std::vector<int> idx;
+        for (double x : n) idx.push_back(int(x));
+        select(idx, v == "select-add");
+      } else if (v == "select-none") {
+        scene_.selection.clear();
+      } else if (v == "select-box") {
+        select_box(float(n[0]), float(n[1]), float(n[2]), float(n[3]), false);
+      } else if (v == "click") {
+        click(float(n[0]), float(n[1]), c.text == "shift");
+      } else if (v == "click-handle") {
+        const int i = int(n[0]);
+        if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
+        bool front = false;
+        const glm::vec3 s =
+            camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+        if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
+        click(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f, false);  // a pixel off centre, as a hand would
+        if (scene_.selection.empty()) throw Error("click on handle " + std::to_string(i) + " picked nothing");
+      } else if (v == "drag") {
+        if (scene_.selection.empty()) throw Error("drag: no handles selected");
+        const Eigen::Vector3d step = Eigen::Vector3d(n[0], n[1], n[2]) / 4.0;
+        for (int k = 0; k < 4; ++k) {  // several merged steps, like a mouse drag
+          execute(make_move_handles(scene_, scene_.selection, step), true);
+          settle(1);
+        }
+        history_.close_merge();
+      } else if (v == "drag-screen") {
+        drag_screen(float(n[0]), float(n[1]));
+      } else if (v == "set-position") {
+        execute(make_set_position(scene_, int(n[0]), Eigen::Vector3d(n[1], n[2], n[3])));
+      } else if (v == "reset-pose") {
+        execute(make_reset_pose(scene_));
+      } else if (v == "undo") {
+        if (!history_.can_undo()) throw Error("undo: nothing to undo");
+        undo();
+      } else if (v == "redo") {
+        if (!history_.can_redo()) throw Error("redo: nothing to redo");
+        redo();
+      } else if (v == "method") {
+        execute(make_set_method(scene_, parse_coord_method(c.text)));
+        settle(2);
+        if (!bind_error_.empty()) throw Error("method " + c.text + ": " + bind_error_);
+      } else if (v == "box-cage") {
+        box_subdivisions_ = int(n[0]);
+        execute(make_create_box_cage(scene_, box_subdivisions_));
+      } else if (v == "open") {
+        open_path(c.text);
+      } else if (v == "load-cage") {
+        execute(make_load_cage(scene_, c.text));
+      } else if (v == "load-pose") {
+        execute(make_load_pose(scene_, c.text));
+      } else if (v == "camera") {
+        camera_.yaw = float(n[0]);
+        camera_.pitch = float(std::clamp(n[1], -89.0, 89.0));
+        if (n.size() > 2) camera_.distance = float(n[2]);
+      } else if (v == "frame-all") {
+        frame_all();
+      } else if (v == "frame-selection") {
+        frame_selection();
+      } else if (v == "heatmap") {
+        show_heatmap_ = c.text == "on";
+      } else if (v == "export") {
+        export_deformed(c.text);
+      } else if (v == "screenshot") {
+        screenshot_error_.clear();
+        request_screenshot(c.text);  // captured at the end of the next frame, UI included
+        settle(1);
+        if (!screenshot_error_.empty()) throw Error(screenshot_error_);
+      } else if (v == "save-scene") {
+        save_scene_as(c.text);
+      } else if (v == "wait") {
+        settle(int(n[0]));
+      } else if (v == "expect-selected") {
+        if (scene_.selection.size() != size_t(n[0]))
+          throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
+                      std::to_string(scene_.selection.size()));
+      } else if (v == "quit") {
+        return 0;
+      } else {
+        throw Error("command '" + v + "' is not implemented");
+      }
+      settle(1);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "cagewarp: %s: %s\n", where.c_str(), e.what());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+// ---- entry point ----
+
+namespace {
+
+Editor* g_editor = nullptr;
+
+void on_drop(GLFWwindow*, int count, const char** paths) {
+  if (!g_editor) return;
+  for (int i = 0; i < count; ++i) g_editor->queue_dropped_file(paths[i]);
+}
+
+struct ImGuiSession {
+  explicit ImGuiSession(GLFWwindow* window) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;  // layout is fixed; do not litter the working directory
+    ImGui_ImplGlfw_InitForOpenGL(window, true);
+    ImGui_ImplOpenGL3_Init("#version 410");
+  }
+  ~ImGuiSession() {
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui_ImplGlfw_Shutdown();
+    ImGui::DestroyContext();
+  }
+};
+
+void print_editor_usage() {
+  std::printf(
+      "usage: cagewarp [SCENE.json | MESH [--cage CAGE] [--pose POSED]] [--script FILE] [--size WxH]\n"
+      "  no arguments: the bundled default scene\n"
+      "  --script FILE  run editor commands from FILE (see app/script.h) and exit\n"
+      "  --size WxH     window size in screen coordinates\n");
+}
+
+}  // namespace
+
+int run_editor_main(int argc, char** argv) {
+  std::string input, cage, pose, script;
+  int width = 1600, height = 1000;
+  bool size_given = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* flag) -> std::string {
+      if (i + 1 >= argc) throw Error(std::string(flag) + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--cage") cage = value("--cage");
+    else if (a == "--pose") pose = value("--pose");
+    else if (a == "--script") script = value("--script");
+    else if (a == "--size") {
+      const std::string s = value("--size");
+      if (std::sscanf(s.c_str(), "%dx%d", &width, &height) != 2 || width < 320 || height < 240 || width > 16384 ||
+          height > 16384)
+        throw Error("--size", "expected WxH such as 1280x800, got '" + s + "'");
+      size_given = true;
+    } else if (a == "--help" || a == "-h") {
+      print_editor_usage();
+      return 0;
+    } else if (!a.empty() && a[0] == '-') {
+      throw Error("unknown option '" + a + "' (see cagewarp --help)");
+    } else if (input.empty()) {
+      input = a;
+    } else {
+      throw Error("unexpected argument '" + a + "' (one scene or mesh at a time)");
+    }
+  }
+  if (input.empty()) {
+    if (!cage.empty() || !pose.empty()) throw Error("--cage/--pose need a MESH");
+    input = resource_path("assets/default_scene.json");
+  }
+  if (lower_extension(input) == "json" && (!cage.empty() || !pose.empty()))
+    throw Error(input, "--cage/--pose go with a mesh, not a scene file");
+  if (!pose.empty() && cage.empty()) throw Error("--pose needs --cage");
+
+  // Load (and validate) the document before opening a window, so bad input fails fast.
+  Scene scene;
+  if (lower_extension(input) == "json") {
+    scene = load_scene(input);
+  } else {
+    check_mesh_extension(input);
+    scene = scene_from_files(input, cage);
+    if (!pose.empty()) scene.posed_cage = load_pose(pose, *scene.cage);
+  }
+  const std::vector<ScriptCommand> commands = script.empty() ? std::vector<ScriptCommand>{} : parse_script(script);
+
+  const char* display = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  if ((!display || !*display) && (!wayland || !*wayland)) {
+    std::fprintf(stderr,
+                 "cagewarp: no display; use `cagewarp render …` for headless images or run under `xvfb-run cagewarp`\n");
+    return 1;
+  }
+  if (!glfwInit()) {
+    std::fprintf(stderr,
+                 "cagewarp: no display; use `cagewarp render …` for headless images or run under `xvfb-run cagewarp`\n");
+    return 1;
+  }
+  if (!size_given) {  // fit the monitor's work area
+    if (GLFWmonitor* monitor = glfwGetPrimaryMonitor()) {
+      int x = 0, y = 0, w = 0, h = 0;
+      glfwGetMonitorWorkarea(monitor, &x, &y, &w, &h);
+      if (w > 0 && h > 0) {
+        width = std::min(width, w);
+        height = std::min(height, h);
+      }
+    }
+  }
+
+  WindowContext::Options options;
+  options.width = width;
+  options.height = height;
+  options.vsync = script.empty();
+  WindowContext window(options);
+  ImGuiSession imgui(window.window());
+  const float ui_scale = std::clamp(window.content_scale(), 1.0f, 3.0f);
+  apply_editor_theme(ui_scale);
+
+  int code = 0;
+  {
+    Renderer renderer;
+    Editor editor(window, renderer, ui_scale);
+    g_editor = &editor;
+    glfwSetDropCallback(window.window(), on_drop);
+    editor.open_document(std::move(scene));
+    if (!commands.empty() || !script.empty()) {
+      code = editor.run_script(commands, script);
+    } else {
+      while (!editor.wants_quit()) {
+        // Sleep until input when idle; keep drawing while a bind runs (progress bar) or a drag is live.
+        window.wait_events(editor.animating() ? 1.0 / 60.0 : 0.25);
+        editor.frame();
+      }
+    }
+    glfwSetDropCallback(window.window(), nullptr);
+    g_editor = nullptr;
+  }
+  return code;
+}
+
+int run_editor(int argc, char** argv) { return run_editor_main(argc, argv); }
+
+}  // namespace cw::app

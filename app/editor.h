@@ -1,0 +1,155 @@
+#pragma once
+// The interactive editor: a GLFW window (render/context.h), the shared Renderer, Dear ImGui panels
+// and the Scene/History model. Panels are thin: they read the Scene and turn user actions into
+// EditCommands. Scripts (app/script.h) drive the same actions between real frames.
+#include <Eigen/Core>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "app/edit_commands.h"
+#include "app/editor_binder.h"
+#include "app/script.h"
+#include "core/scene.h"
+#include "render/camera.h"
+#include "render/context.h"
+#include "render/renderer.h"
+
+namespace cw::app {
+
+class Editor {
+ public:
+  Editor(WindowContext& window, Renderer& renderer, float ui_scale);
+
+  // Replaces the document (history cleared). The camera frames the scene unless it has one.
+  void open_document(Scene scene);
+  // One frame: events already polled; builds the UI, handles input, draws, swaps.
+  void frame();
+  bool wants_quit() const { return quit_; }
+  // True while something changes on its own (a bind in progress, a drag): keep drawing frames.
+  bool animating() const { return binder_.pending() || drag_ != Drag::None; }
+
+  // Scripted mode: runs `commands` one per frame (waiting for binds), then returns the exit code.
+  int run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path);
+
+  // Files dropped on the window (GLFW drop callback) are queued and handled next frame.
+  void queue_dropped_file(const std::string& path) { dropped_.push_back(path); }
+
+  // ---- actions (UI, keyboard and scripts use these; they throw cw::Error) ----
+  void execute(std::unique_ptr<EditCommand> command, bool mergeable = false);
+  void undo();
+  void redo();
+  void open_path(const std::string& path);  // .json scene, or a mesh as a new document
+  void export_deformed(const std::string& path);
+  void save_scene_as(const std::string& path);
+  void request_screenshot(const std::string& path) { screenshot_path_ = path; }
+  void select(const std::vector<int>& indices, bool add);
+  void select_box(float x0, float y0, float x1, float y1, bool add);  // window pixels
+  int pick_handle(float x, float y) const;                              // window pixels, -1 = none
+  void click(float x, float y, bool shift);
+  void drag_screen(float dx, float dy);  // selection in the view plane, window pixels
+  void frame_all();
+  void frame_selection();
+  void set_heatmap(bool on) { show_heatmap_ = on; }
+
+ private:
+  // per-frame pieces
+  void sync_binding();
+  void sync_renderer();
+  void layout();
+  void handle_viewport_input();
+  void handle_shortcuts();
+  void handle_drops();
+  void draw_ui();
+  void draw_menu_bar();
+  void draw_inspector();
+  void draw_status_bar();
+  void draw_heatmap_legend();
+  void draw_file_dialog();
+  void draw_popups();
+  void capture_screenshot(int fb_width, int fb_height);
+
+  // helpers
+  Eigen::MatrixXd current_positions() const;  // deformed mesh as shown (cage W*C, then the stack)
+  glm::vec2 to_view(float x, float y) const { return {x - view_x_, y - view_y_}; }
+  bool in_view(float x, float y) const;
+  Eigen::Vector3d selection_centroid() const;
+  // World point on the plane through `anchor` facing the camera under view pixel p.
+  std::optional<Eigen::Vector3d> view_plane_point(const glm::vec2& p, const Eigen::Vector3d& anchor) const;
+  void show_info(const std::string& message);
+  void show_error(const std::string& message, bool modal = false);
+  // Runs an action; a failure becomes the status message (and a modal when asked), never a crash.
+  void attempt(const std::function<void()>& action, bool modal = false);
+
+  WindowContext& window_;
+  Renderer& renderer_;
+  float ui_scale_ = 1.0f;
+  Camera camera_;
+  Scene scene_;
+  History history_;
+  BackgroundBinder binder_;
+
+  // binding
+  BindInputs requested_;
+  bool have_request_ = false;
+  std::string bind_error_;
+  double bind_seconds_ = 0.0;
+
+  // what the renderer currently holds
+  std::shared_ptr<const Mesh> shown_mesh_, shown_cage_;
+  std::shared_ptr<const CageBinding> shown_binding_;
+  Eigen::MatrixXd shown_pose_;
+  bool shown_stack_ = false;
+  int shown_heatmap_column_ = -2;
+  std::vector<int> shown_selection_;
+  bool positions_dirty_ = true;
+
+  // view / UI state
+  float view_x_ = 0, view_y_ = 0, view_w_ = 1, view_h_ = 1;  // 3D viewport in window pixels
+  float panel_w_ = 360;
+  bool show_heatmap_ = false;
+  bool apply_stack_ = true;
+  int box_subdivisions_ = 2;
+  int hovered_ = -1;
+  bool quit_ = false;
+  bool scripted_ = false;  // no modal offers while a script drives the editor
+  bool offer_box_cage_ = false;
+  bool frame_pending_ = false;
+  std::vector<std::string> dropped_;
+  std::string drop_pending_;  // a mesh file waiting for "open as mesh / cage / pose"
+  std::string screenshot_path_;
+  std::string screenshot_error_;
+  std::string status_;
+  bool status_is_error_ = false;
+  std::string modal_error_;
+  double frame_ms_ = 0.0;
+
+  enum class Drag { None, Orbit, Pan, Handles, Box };
+  Drag drag_ = Drag::None;
+  glm::vec2 press_pos_{0}, last_mouse_{0};
+  bool drag_moved_ = false;
+  Eigen::Vector3d drag_anchor_ = Eigen::Vector3d::Zero();   // centroid at drag start
+  Eigen::Vector3d drag_start_hit_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d drag_applied_ = Eigen::Vector3d::Zero();  // translation applied so far
+  bool box_add_ = false;
+
+  // file dialog
+  enum class FileAction { Open, LoadMesh, LoadCage, LoadPose, SaveScene, Export, Screenshot };
+  struct FileDialog {
+    bool requested = false;
+    FileAction action = FileAction::Open;
+    std::string folder;
+    std::string name;
+    std::string error;
+  } dialog_;
+  void open_file_dialog(FileAction action);
+  void run_file_action(FileAction action, const std::string& path);
+};
+
+// Parses `cagewarp [SCENE.json | MESH [--cage CAGE]] [--script FILE] [--size WxH]` and runs the editor.
+int run_editor_main(int argc, char** argv);
+
+}  // namespace cw::app

@@ -1,0 +1,137 @@
+#include "app/script.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace cw::app {
+
+namespace {
+
+enum class Args { None, Ints, Numbers, Text, TextOptional };
+
+struct Signature {
+  Args kind;
+  int min_count;  // numbers (Ints/Numbers); ignored otherwise
+  int max_count;  // -1 = unbounded
+  const char* usage;
+};
+
+const std::map<std::string, Signature>& signatures() {
+  static const std::map<std::string, Signature> table = {
+      {"select", {Args::Ints, 1, -1, "select I [I ...]"}},
+      {"select-add", {Args::Ints, 1, -1, "select-add I [I ...]"}},
+      {"select-none", {Args::None, 0, 0, "select-none"}},
+      {"select-box", {Args::Numbers, 4, 4, "select-box X0 Y0 X1 Y1"}},
+      {"click", {Args::Numbers, 2, 2, "click X Y [shift]"}},
+      {"click-handle", {Args::Ints, 1, 1, "click-handle I"}},
+      {"drag", {Args::Numbers, 3, 3, "drag DX DY DZ"}},
+      {"drag-screen", {Args::Numbers, 2, 2, "drag-screen DX DY"}},
+      {"set-position", {Args::Numbers, 4, 4, "set-position I X Y Z"}},
+      {"reset-pose", {Args::None, 0, 0, "reset-pose"}},
+      {"undo", {Args::None, 0, 0, "undo"}},
+      {"redo", {Args::None, 0, 0, "redo"}},
+      {"method", {Args::Text, 0, 0, "method NAME"}},
+      {"box-cage", {Args::Ints, 1, 1, "box-cage N"}},
+      {"open", {Args::Text, 0, 0, "open PATH"}},
+      {"load-cage", {Args::Text, 0, 0, "load-cage PATH"}},
+      {"load-pose", {Args::Text, 0, 0, "load-pose PATH"}},
+      {"camera", {Args::Numbers, 2, 3, "camera YAW PITCH [DISTANCE]"}},
+      {"frame-all", {Args::None, 0, 0, "frame-all"}},
+      {"frame-selection", {Args::None, 0, 0, "frame-selection"}},
+      {"heatmap", {Args::Text, 0, 0, "heatmap on|off"}},
+      {"export", {Args::Text, 0, 0, "export PATH"}},
+      {"screenshot", {Args::Text, 0, 0, "screenshot PATH"}},
+      {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
+      {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},
+      {"expect-selected", {Args::Ints, 1, 1, "expect-selected N"}},
+      {"quit", {Args::None, 0, 0, "quit"}},
+  };
+  return table;
+}
+
+bool parse_number(const std::string& word, double& value) {
+  char* end = nullptr;
+  value = std::strtod(word.c_str(), &end);
+  return end && *end == '\0' && end != word.c_str() && std::isfinite(value);
+}
+
+}  // namespace
+
+std::vector<ScriptCommand> parse_script_text(const std::string& text, const std::string& path) {
+  std::vector<ScriptCommand> commands;
+  std::istringstream in(text);
+  std::string raw;
+  int line_number = 0;
+  while (std::getline(in, raw)) {
+    ++line_number;
+    if (!raw.empty() && raw.back() == '\r') raw.pop_back();
+    const auto first = raw.find_first_not_of(" \t");
+    if (first == std::string::npos || raw[first] == '#') continue;
+    const std::string where = path + ":" + std::to_string(line_number);
+
+    std::istringstream words(raw);
+    ScriptCommand cmd;
+    cmd.line = line_number;
+    words >> cmd.verb;
+    auto it = signatures().find(cmd.verb);
+    if (it == signatures().end()) throw Error(where, "unknown command '" + cmd.verb + "'");
+    const Signature& sig = it->second;
+    std::vector<std::string> args;
+    for (std::string w; words >> w;) args.push_back(w);
+    auto usage = [&](const std::string& problem) { return Error(where, problem + " (usage: " + sig.usage + ")"); };
+
+    switch (sig.kind) {
+      case Args::None:
+        if (!args.empty()) throw usage("'" + cmd.verb + "' takes no arguments");
+        break;
+      case Args::Text:
+      case Args::TextOptional: {
+        // The rest of the line after the verb, so paths may contain spaces.
+        std::string rest = raw.substr(raw.find(cmd.verb, first) + cmd.verb.size());
+        const auto b = rest.find_first_not_of(" \t");
+        const auto e = rest.find_last_not_of(" \t");
+        cmd.text = b == std::string::npos ? "" : rest.substr(b, e - b + 1);
+        if (cmd.text.empty() && sig.kind == Args::Text) throw usage("missing argument");
+        if (cmd.verb == "heatmap" && cmd.text != "on" && cmd.text != "off") throw usage("expected 'on' or 'off'");
+        break;
+      }
+      case Args::Ints:
+      case Args::Numbers: {
+        if (cmd.verb == "click" && args.size() == 3) {  // optional trailing modifier
+          if (args[2] != "shift") throw usage("the only modifier is 'shift'");
+          cmd.text = "shift";
+          args.pop_back();
+        }
+        const int n = static_cast<int>(args.size());
+        if (n < sig.min_count || (sig.max_count >= 0 && n > sig.max_count))
+          throw usage("wrong number of arguments");
+        for (size_t k = 0; k < args.size(); ++k) {
+          double v = 0;
+          if (!parse_number(args[k], v)) throw usage("'" + args[k] + "' is not a number");
+          const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0);
+          if (integer_slot && (v != std::floor(v) || v < 0))
+            throw usage("'" + args[k] + "' must be a non-negative integer");
+          cmd.numbers.push_back(v);
+        }
+        break;
+      }
+    }
+    commands.push_back(std::move(cmd));
+  }
+  return commands;
+}
+
+std::vector<ScriptCommand> parse_script(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open script");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parse_script_text(buffer.str(), path);
+}
+
+}  // namespace cw::app

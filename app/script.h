@@ -1,0 +1,45 @@
+#pragma once
+// Editor scripts: one command per line, run by `cagewarp ... --script FILE` through the same
+// History/EditCommand mechanism the UI uses, with real frames rendered between lines.
+// Blank lines and lines starting with '#' are ignored. Paths are relative to the working directory.
+//   select I [I ...]            select cage vertices (replaces the selection)
+//   select-add I [I ...]        add to the selection
+//   select-none
+//   select-box X0 Y0 X1 Y1      box-select handles inside the rectangle (window pixels, top-left origin)
+//   click X Y [shift]           pick the front-most handle near a pixel, like a mouse click
+//   click-handle I              click where handle I is drawn (picking test without knowing pixels)
+//   drag DX DY DZ               move the selection by a world-space vector (one undo step)
+//   drag-screen DX DY           move the selection in the view plane by a pixel delta (one undo step)
+//   set-position I X Y Z        place one handle
+//   reset-pose | undo | redo
+//   method NAME                 bary | mvc | mvc2d | hc | gc (waits for the bind)
+//   box-cage N                  replace the cage by a box cage with N subdivisions
+//   open PATH                   open a scene (.json) or a mesh
+//   load-cage PATH | load-pose PATH
+//   camera YAW PITCH [DISTANCE] orbit camera angles in degrees
+//   frame-all | frame-selection
+//   heatmap on|off              show the first selected handle's weights
+//   export PATH                 deformed mesh (.glb, .gltf or .obj)
+//   screenshot PATH             the whole window as PNG
+//   save-scene PATH
+//   wait N                      render N frames
+//   expect-selected N           fail unless exactly N handles are selected (for tests)
+//   quit
+#include <string>
+#include <vector>
+
+namespace cw::app {
+
+struct ScriptCommand {
+  int line = 0;                    // 1-based line in the script file
+  std::string verb;                // as listed above
+  std::vector<double> numbers;     // numeric arguments
+  std::string text;                // path / method name / on|off / "shift"
+};
+
+// Reads and validates the whole script before anything runs; throws cw::Error("FILE:LINE", problem)
+// for an unknown command or wrong arguments.
+std::vector<ScriptCommand> parse_script(const std::string& path);
+std::vector<ScriptCommand> parse_script_text(const std::string& text, const std::string& path);
+
+}  // namespace cw::app

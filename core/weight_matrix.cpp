@@ -1,0 +1,289 @@
+#include "core/weight_matrix.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <thread>
+
+#include "core/error.h"
+
+// SIMD helpers pass 32-byte vectors between always-inlined functions (see mean_value_coordinates.cpp).
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace cw {
+namespace {
+
+int hardware_threads() {
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw ? static_cast<int>(hw) : 1;
+}
+
+// Runs fn(begin, end) over [0, n) split evenly over the hardware threads when the work is big enough
+// to amortise starting them (a thread start costs ~20 us; 1e5 multiply-adds cost about as much).
+template <class Fn>
+void split_rows(Eigen::Index n, double work, Fn&& fn) {
+  int threads = work > 2e5 ? hardware_threads() : 1;
+  threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
+  if (threads <= 1) {
+    fn(Eigen::Index(0), n);
+    return;
+  }
+  // Block boundaries on multiples of 64 rows keep each thread's output cache lines its own.
+  const Eigen::Index per = ((n + threads - 1) / threads + 63) / 64 * 64;
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) {
+    const Eigen::Index b = std::min(n, t * per), e = std::min(n, (t + 1) * per);
+    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
+  }
+  fn(Eigen::Index(0), std::min(n, per));
+  for (auto& th : pool) th.join();
+}
+
+template <int L>
+struct FloatLanes {
+  typedef float F __attribute__((vector_size(4 * L)));
+};
+
+// out rows [b, e) (+= offset) of W (column-major float, leading dimension ld) times C given as three
+// float columns. Rows go in blocks whose three accumulators stay in L1; four columns of W are consumed
+// per pass over a block so each accumulator load/store is shared by 12 multiply-adds.
+template <int L>
+__attribute__((always_inline)) inline void dense_apply_float(const float* W, Eigen::Index ld, Eigen::Index cols,
+                                                             const float* Cx, const float* Cy, const float* Cz,
+                                                             Eigen::Index b, Eigen::Index e, double* out,
+                                                             const double* row_sums, const double c0[3]) {
+  typedef typename FloatLanes<L>::F F;
+  constexpr int kBlock = 256;
+  alignas(64) float acc[3][kBlock];
+  for (Eigen::Index b0 = b; b0 < e; b0 += kBlock) {
+    const Eigen::Index len = std::min<Eigen::Index>(kBlock, e - b0);
+    const Eigen::Index nvec = len / L;
+    std::memset(acc, 0, sizeof acc);
+    Eigen::Index j = 0;
+    for (; j + 4 <= cols; j += 4) {
+      const float* w0 = W + j * ld + b0;
+      const float* w1 = w0 + ld;
+      const float* w2 = w1 + ld;
+      const float* w3 = w2 + ld;
+      for (Eigen::Index v = 0; v < nvec; ++v) {
+        F a0, a1, a2, x0, x1, x2, x3;
+        std::memcpy(&a0, &acc[0][v * L], sizeof(F));
+        std::memcpy(&a1, &acc[1][v * L], sizeof(F));
+        std::memcpy(&a2, &acc[2][v * L], sizeof(F));
+        std::memcpy(&x0, w0 + v * L, sizeof(F));
+        std::memcpy(&x1, w1 + v * L, sizeof(F));
+        std::memcpy(&x2, w2 + v * L, sizeof(F));
+        std::memcpy(&x3, w3 + v * L, sizeof(F));
+        a0 += x0 * Cx[j] + x1 * Cx[j + 1] + x2 * Cx[j + 2] + x3 * Cx[j + 3];
+        a1 += x0 * Cy[j] + x1 * Cy[j + 1] + x2 * Cy[j + 2] + x3 * Cy[j + 3];
+        a2 += x0 * Cz[j] + x1 * Cz[j + 1] + x2 * Cz[j + 2] + x3 * Cz[j + 3];
+        std::memcpy(&acc[0][v * L], &a0, sizeof(F));
+        std::memcpy(&acc[1][v * L], &a1, sizeof(F));
+        std::memcpy(&acc[2][v * L], &a2, sizeof(F));
+      }
+      for (Eigen::Index r = nvec * L; r < len; ++r) {
+        const float x0 = w0[r], x1 = w1[r], x2 = w2[r], x3 = w3[r];
+        acc[0][r] += x0 * Cx[j] + x1 * Cx[j + 1] + x2 * Cx[j + 2] + x3 * Cx[j + 3];
+        acc[1][r] += x0 * Cy[j] + x1 * Cy[j + 1] + x2 * Cy[j + 2] + x3 * Cy[j + 3];
+        acc[2][r] += x0 * Cz[j] + x1 * Cz[j + 1] + x2 * Cz[j + 2] + x3 * Cz[j + 3];
+      }
+    }
+    for (; j < cols; ++j) {
+      const float* w0 = W + j * ld + b0;
+      for (Eigen::Index r = 0; r < len; ++r) {
+        acc[0][r] += w0[r] * Cx[j];
+        acc[1][r] += w0[r] * Cy[j];
+        acc[2][r] += w0[r] * Cz[j];
+      }
+    }
+    const Eigen::Index rows = ld;
+    for (int c = 0; c < 3; ++c)
+      for (Eigen::Index r = 0; r < len; ++r)
+        out[c * rows + b0 + r] = static_cast<double>(acc[c][r]) + row_sums[b0 + r] * c0[c];
+  }
+}
+
+void dense_apply_float_sse(const float* W, Eigen::Index ld, Eigen::Index cols, const float* Cx, const float* Cy,
+                           const float* Cz, Eigen::Index b, Eigen::Index e, double* out, const double* row_sums,
+                           const double c0[3]) {
+  dense_apply_float<4>(W, ld, cols, Cx, Cy, Cz, b, e, out, row_sums, c0);
+}
+__attribute__((target("avx2,fma"))) void dense_apply_float_avx2(const float* W, Eigen::Index ld, Eigen::Index cols,
+                                                                const float* Cx, const float* Cy, const float* Cz,
+                                                                Eigen::Index b, Eigen::Index e, double* out,
+                                                                const double* row_sums, const double c0[3]) {
+  dense_apply_float<8>(W, ld, cols, Cx, Cy, Cz, b, e, out, row_sums, c0);
+}
+
+std::atomic<bool> g_baseline_only{false};
+
+void check_controls(const WeightMatrix& W, const Eigen::MatrixXd& C) {
+  if (C.rows() != W.cols())
+    throw Error("control matrix has " + std::to_string(C.rows()) + " rows but the weight matrix has " +
+                std::to_string(W.cols()) + " columns");
+}
+
+}  // namespace
+
+bool simd_avx2_enabled() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has && !g_baseline_only.load(std::memory_order_relaxed);
+}
+void set_simd_baseline_only(bool baseline_only) { g_baseline_only = baseline_only; }
+
+WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.D_ = std::move(W);
+  m.Df_.resize(static_cast<size_t>(m.D_.size()));
+  for (Eigen::Index k = 0; k < m.D_.size(); ++k) m.Df_[k] = static_cast<float>(m.D_.data()[k]);
+  m.row_sums_ = m.D_.rowwise().sum();
+  return m;
+}
+
+WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
+  WeightMatrix m;
+  m.sparse_ = true;
+  m.S_ = std::move(W);
+  m.S_.makeCompressed();
+  return m;
+}
+
+Eigen::MatrixXd WeightMatrix::to_dense() const { return sparse_ ? Eigen::MatrixXd(S_) : D_; }
+
+WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_cols) const {
+  if (K <= 0) throw Error("top-K: K must be at least 1 (got " + std::to_string(K) + ")");
+  if (K >= cols()) return *this;
+  const Eigen::Index n = rows(), nc = cols();
+  const Eigen::Index affine = affine_cols < 0 ? nc : std::min(affine_cols, nc);
+  std::vector<Eigen::Triplet<double>> kept;
+  kept.reserve(static_cast<size_t>(n) * K);
+  std::vector<std::pair<double, Eigen::Index>> entries;  // (|w|, column)
+  std::vector<double> values;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    entries.clear();
+    values.clear();
+    double affine_sum = 0;
+    if (sparse_) {
+      for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it) {
+        entries.emplace_back(std::abs(it.value()), it.col());
+        values.push_back(it.value());
+        if (it.col() < affine) affine_sum += it.value();
+      }
+    } else {
+      for (Eigen::Index j = 0; j < nc; ++j) {
+        const double w = D_(i, j);
+        if (w == 0.0) continue;
+        entries.emplace_back(std::abs(w), j);
+        values.push_back(w);
+        if (j < affine) affine_sum += w;
+      }
+    }
+    // keep indices of the K largest magnitudes (ties broken by column for determinism)
+    std::vector<size_t> order(entries.size());
+    std::iota(order.begin(), order.end(), size_t(0));
+    const size_t keep = std::min<size_t>(static_cast<size_t>(K), order.size());
+    auto larger = [&](size_t a, size_t b) {
+      return entries[a].first != entries[b].first ? entries[a].first > entries[b].first
+                                                  : entries[a].second < entries[b].second;
+    };
+    std::nth_element(order.begin(), order.begin() + keep - (keep > 0 ? 1 : 0), order.end(), larger);
+    order.resize(keep);
+    double kept_affine = 0;
+    for (size_t k : order)
+      if (entries[k].second < affine) kept_affine += values[k];
+    // Rescale the kept affine weights so the row keeps its sum (partition of unity). When the kept
+    // weights sum to ~0 the scale would explode; leave that row unscaled.
+    double scale = 1.0;
+    if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
+      scale = affine_sum / kept_affine;
+    for (size_t k : order) {
+      const Eigen::Index j = entries[k].second;
+      kept.emplace_back(static_cast<int>(i), static_cast<int>(j), j < affine ? values[k] * scale : values[k]);
+    }
+  }
+  SparseRowMatrix S(n, nc);
+  S.setFromTriplets(kept.begin(), kept.end());
+  return from_sparse(std::move(S));
+}
+
+void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
+  check_controls(*this, C);
+  const Eigen::Index n = rows(), k = C.cols();
+  out.resize(n, k);
+  if (n == 0) return;
+  if (sparse_) {
+    split_rows(n, static_cast<double>(S_.nonZeros()) * static_cast<double>(k), [&](Eigen::Index b, Eigen::Index e) {
+      for (Eigen::Index i = b; i < e; ++i) {
+        for (Eigen::Index c = 0; c < k; ++c) out(i, c) = 0.0;
+        for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it)
+          for (Eigen::Index c = 0; c < k; ++c) out(i, c) += it.value() * C(it.col(), c);
+      }
+    });
+    return;
+  }
+  if (k != 3 || cols() == 0) {
+    split_rows(n, static_cast<double>(D_.size()) * static_cast<double>(k),
+               [&](Eigen::Index b, Eigen::Index e) { out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C; });
+    return;
+  }
+  // Centroid shift: W C = (W 1) c0 + W (C - c0); the float part only carries offsets from c0.
+  const Eigen::RowVector3d centroid = C.colwise().mean();
+  const double c0[3] = {centroid(0), centroid(1), centroid(2)};
+  const Eigen::Index nc = cols();
+  std::vector<float> Cs(static_cast<size_t>(3 * nc));
+  for (Eigen::Index j = 0; j < nc; ++j)
+    for (int c = 0; c < 3; ++c) Cs[c * nc + j] = static_cast<float>(C(j, c) - c0[c]);
+  const bool avx2 = simd_avx2_enabled();
+  double* dst = out.data();
+  split_rows(n, static_cast<double>(D_.size()) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
+    if (avx2)
+      dense_apply_float_avx2(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
+    else
+      dense_apply_float_sse(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
+  });
+}
+
+Eigen::MatrixXd WeightMatrix::apply(const Eigen::MatrixXd& C) const {
+  Eigen::MatrixXd out;
+  apply(C, out);
+  return out;
+}
+
+Eigen::MatrixXd WeightMatrix::apply_exact(const Eigen::MatrixXd& C) const {
+  check_controls(*this, C);
+  Eigen::MatrixXd out(rows(), C.cols());
+  if (sparse_)
+    out.noalias() = S_ * C;
+  else
+    out.noalias() = D_ * C;
+  return out;
+}
+
+std::size_t WeightMatrix::memory_bytes() const {
+  if (sparse_) {
+    using Index = SparseRowMatrix::StorageIndex;
+    return static_cast<std::size_t>(S_.nonZeros()) * (sizeof(double) + sizeof(Index)) +
+           static_cast<std::size_t>(S_.outerSize() + 1) * sizeof(Index);
+  }
+  return static_cast<std::size_t>(D_.size()) * sizeof(double) + Df_.size() * sizeof(float) +
+         static_cast<std::size_t>(row_sums_.size()) * sizeof(double);
+}
+
+TopKError topk_error(const WeightMatrix& dense, const WeightMatrix& topk, const Eigen::MatrixXd& C) {
+  if (dense.rows() != topk.rows() || dense.cols() != topk.cols())
+    throw Error("top-K error: the two weight matrices have different shapes");
+  TopKError err;
+  if (dense.rows() == 0) return err;
+  const Eigen::MatrixXd A = dense.apply_exact(C), B = topk.apply_exact(C);
+  const double diag = (A.colwise().maxCoeff() - A.colwise().minCoeff()).norm();
+  const Eigen::VectorXd dist = (B - A).rowwise().norm();
+  const double scale = diag > 0 ? diag : 1.0;
+  err.max_relative = dist.maxCoeff() / scale;
+  err.rms_relative = std::sqrt(dist.squaredNorm() / static_cast<double>(dist.size())) / scale;
+  return err;
+}
+
+}  // namespace cw

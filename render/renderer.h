@@ -1,0 +1,130 @@
+#pragma once
+// The renderer: draws a mesh deformed on the GPU by a weight matrix, a cage wireframe with vertex
+// handles, an optional weight heatmap, a ground grid and a gradient background. One implementation
+// for both context backends (context.h); it only needs a current OpenGL >= 4.1 core context.
+//
+// Skinning by the weight matrix (the central idea of cagewarp): deformed = W * C.
+//  - set_weights(W) uploads W ONCE per bind. Sparse W (e.g. W.top_k(K), any K) becomes a texture
+//    buffer of (control index, weight) pairs plus a per-vertex (offset, count) attribute; dense W
+//    becomes a row-major float texture buffer (rows = vertices).
+//  - set_controls(C) uploads only C (#controls x 3, a RGB32F texture buffer, so any number of
+//    controls fits: cage vertices, Green coordinates' face terms, lattice points...).
+//  - Each frame a transform-feedback pass evaluates sum_j W_ij C_j per vertex into a position buffer;
+//    a second transform-feedback pass computes smooth area-weighted vertex normals of the DEFORMED
+//    surface from each vertex's incident triangles (same formula as cw::vertex_normals); the draw
+//    passes read both buffers. So normals always match the deformed shape, and the deformed positions
+//    can be read back (read_back_deformed_positions) exactly as the GPU drew them.
+//  - Non-linear deformers (twist, bend, ...): call set_deformed_positions(V), which binds W = identity
+//    (sparse, K = 1: one fetch per vertex) once and then uploads V as C.
+//
+// Lighting: soft key light + cool fill + rim, hemispheric ambient, in view space; back faces (open
+// meshes, or all meshes with cull_closed_back_faces off) get a red tint that shows inside-out regions.
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/weight_matrix.h"
+#include "render/camera.h"
+#include "render/colormap.h"
+#include "render/image.h"
+
+namespace cw {
+
+struct RenderStyle {
+  bool show_mesh = true;
+  bool show_cage = true;       // cage wireframe (hidden edges drawn faintly)
+  bool show_handles = true;    // cage vertex handles
+  bool show_grid = true;       // ground grid under the mesh
+  bool show_wireframe = false; // mesh edges over the shading
+  bool show_heatmap = false;   // colour the mesh by heatmap values (see set_heatmap_column)
+  // Skip back faces when the mesh is closed (they are hidden unless the deformation folds the
+  // surface; halves the rasteriser's work). false: draw them, tinted red where inside-out.
+  bool cull_closed_back_faces = true;
+  Colormap colormap = Colormap::Viridis;
+  float handle_size = 7.0f;    // handle diameter in pixels (scaled by pixel_scale)
+  float pixel_scale = 1.0f;    // HiDPI factor for line widths / handle sizes
+  glm::vec3 mesh_color{0.80f, 0.76f, 0.70f};   // clay
+  glm::vec3 cage_color{0.20f, 0.55f, 0.95f};
+  glm::vec3 handle_color{0.95f, 0.95f, 0.98f};
+  glm::vec3 selected_color{1.00f, 0.55f, 0.10f};
+  glm::vec3 hovered_color{1.00f, 0.85f, 0.30f};
+  glm::vec3 background_top{0.30f, 0.33f, 0.38f};
+  glm::vec3 background_bottom{0.12f, 0.13f, 0.15f};
+};
+
+class Renderer {
+ public:
+  // Requires a current OpenGL >= 4.1 core context (OffscreenContext or WindowContext). Loads and
+  // compiles shaders/ (via cw::resource_path); throws cw::Error naming the shader file and the GL log
+  // on a compile/link failure, or the version when the context is too old.
+  Renderer();
+  ~Renderer();  // releases GL objects; the context must still be current
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // ---- geometry --------------------------------------------------------------------------------
+  // Uploads topology (fan-triangulated polygons) and rest positions. Until set_weights is called the
+  // mesh is drawn at rest (identity weights). Clears weights, heatmap values and selection of the
+  // previous mesh. Throws cw::Error (mesh.path) on an invalid mesh.
+  void set_mesh(const Mesh& mesh);
+  int num_vertices() const;
+
+  // Uploads W (rows must equal the mesh's vertex count). Call once per bind. Controls are reset to
+  // zero until set_controls. Throws cw::Error on a shape mismatch.
+  void set_weights(const WeightMatrix& W);
+  // Per frame: C is #W.cols x 3. Throws cw::Error on a shape mismatch.
+  void set_controls(const Eigen::MatrixXd& C);
+  // For non-linear deformers / precomputed positions (#V x 3): identity W (bound once) + C = V.
+  void set_deformed_positions(const Eigen::MatrixXd& V);
+  // Bytes of GPU memory used by the current W.
+  std::size_t weight_gpu_bytes() const;
+
+  // Cage wireframe and handles (positions are drawn as given: pass the posed cage).
+  void set_cage(const Eigen::MatrixXd& cage_V, const Polygons& cage_F);
+  void set_cage_positions(const Eigen::MatrixXd& cage_V);  // same vertex count as set_cage
+  void clear_cage();
+
+  // Handles drawn in selected_color / hovered_color. Out-of-range indices are ignored.
+  void set_selected_handles(const std::vector<int>& indices);
+  void set_hovered_handle(int index);  // -1 = none
+
+  // Heatmap of column `column` of the current W (a control's influence), mapped through the
+  // colormap over [lo, hi] (defaults: [0, max of the column], or [min, max] when it has negative
+  // values). -1 turns the heatmap values off. Sets style().show_heatmap accordingly.
+  void set_heatmap_column(int column);
+  // Arbitrary per-vertex scalar (#V) mapped over [lo, hi].
+  void set_heatmap_values(const Eigen::VectorXd& values, double lo, double hi);
+  // Range used by the current heatmap (for the editor's legend).
+  void heatmap_range(double& lo, double& hi) const;
+
+  RenderStyle& style();
+  const RenderStyle& style() const;
+
+  // ---- drawing ---------------------------------------------------------------------------------
+  // Runs the GPU deformation if controls/weights changed, then clears and draws everything into the
+  // currently bound framebuffer (0 = the window), viewport (0, 0, width, height) in pixels.
+  void draw(const Camera& camera, int width, int height);
+  // Draws into an internal framebuffer object (colour + depth, 4x MSAA resolved; fixed so output
+  // is deterministic) and reads the pixels back. Leaves framebuffer 0 bound afterwards.
+  Image render_image(const Camera& camera, int width, int height);
+  // MSAA samples of the internal framebuffer (default 4, clamped to the GPU's maximum; 0 = none).
+  void set_offscreen_samples(int samples);
+  // True when every triangle edge is shared with its opposite (closed, consistently oriented).
+  bool mesh_is_closed() const;
+  // render_image without the read-back: draws into the internal framebuffer only (benchmarks,
+  // warming up). Leaves framebuffer 0 bound afterwards.
+  void render_offscreen(const Camera& camera, int width, int height);
+
+  // ---- read-back -------------------------------------------------------------------------------
+  // GPU-deformed positions / normals (#V x 3) from the transform-feedback buffers (runs the
+  // deformation pass first if needed).
+  Eigen::MatrixXf read_back_deformed_positions();
+  Eigen::MatrixXf read_back_deformed_normals();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cw

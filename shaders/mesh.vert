@@ -1,0 +1,20 @@
+#version 410 core
+// Draw pass: the mesh from the transform-feedback buffers (deformed positions and normals).
+uniform mat4 u_view;
+uniform mat4 u_projection;
+
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in float a_heat;
+
+out vec3 v_view_position;
+out vec3 v_view_normal;
+out float v_heat;
+
+void main() {
+  vec4 view_position = u_view * vec4(a_position, 1.0);
+  v_view_position = view_position.xyz;
+  v_view_normal = mat3(u_view) * a_normal;  // the view matrix is a rigid motion
+  v_heat = a_heat;
+  gl_Position = u_projection * view_position;
+}

@@ -1,0 +1,128 @@
+// Benchmarks: bind time of every cage-coordinate method through bind_cage on the default scene
+// (assets/creature.obj in assets/creature_cage.obj) and on its midpoint-subdivided (~100k vertex)
+// version; MVC is the reference for the GC target (GC bind <= 2x MVC bind), HC uses a 64^3 grid
+// (target <= 2 s for a 150-vertex cage on 2 cores). 2D methods on a planar disc of points.
+// Run: bench_coords --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <utility>
+
+#include "core/cage_binding.h"
+#include "core/mesh.h"
+#include "core/obj_io.h"
+#include "core/resources.h"
+
+namespace {
+
+struct Scene {
+  Eigen::MatrixXd mesh, mesh_100k;
+  cw::Mesh cage;
+  bool ok = false;
+};
+
+// Each triangle -> 4 by edge midpoints; only the vertex positions are needed for binding.
+Eigen::MatrixXd midpoint_subdivided_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+  std::map<std::pair<int, int>, int> edge_vertex;
+  std::vector<Eigen::RowVector3d> added;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = std::min(T(t, k), T(t, (k + 1) % 3)), b = std::max(T(t, k), T(t, (k + 1) % 3));
+      if (edge_vertex.emplace(std::make_pair(a, b), static_cast<int>(added.size())).second)
+        added.push_back(0.5 * (V.row(a) + V.row(b)));
+    }
+  Eigen::MatrixXd out(V.rows() + static_cast<Eigen::Index>(added.size()), 3);
+  out.topRows(V.rows()) = V;
+  for (size_t i = 0; i < added.size(); ++i) out.row(V.rows() + static_cast<Eigen::Index>(i)) = added[i];
+  return out;
+}
+
+const Scene& scene() {
+  static const Scene s = [] {
+    Scene sc;
+    try {
+      const cw::Mesh mesh = cw::read_obj(cw::resource_path("assets/creature.obj"));
+      sc.cage = cw::read_obj(cw::resource_path("assets/creature_cage.obj"));
+      sc.mesh = mesh.V;
+      sc.mesh_100k = midpoint_subdivided_vertices(mesh.V, cw::triangulate(mesh.F));
+      sc.ok = true;
+      std::fprintf(stderr, "scene: mesh %lld vertices (subdivided %lld), cage %lld vertices / %d faces\n",
+                   static_cast<long long>(sc.mesh.rows()), static_cast<long long>(sc.mesh_100k.rows()),
+                   static_cast<long long>(sc.cage.V.rows()), sc.cage.num_faces());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "default scene unavailable: %s\n", e.what());
+    }
+    return sc;
+  }();
+  return s;
+}
+
+void bind_3d(benchmark::State& state, cw::CoordMethod method, bool big) {
+  const Scene& s = scene();
+  if (!s.ok) {
+    state.SkipWithError("default scene missing");
+    return;
+  }
+  const Eigen::MatrixXd& V = big ? s.mesh_100k : s.mesh;
+  cw::BindOptions options;
+  options.grid = static_cast<int>(state.range(0));
+  int outside = 0;
+  for (auto _ : state) {
+    const cw::CageBinding b = cw::bind_cage(V, s.cage, method, options);
+    outside = b.outside_count;
+    benchmark::DoNotOptimize(b.W.rows());
+  }
+  state.counters["vertices"] = static_cast<double>(V.rows());
+  state.counters["outside"] = outside;
+}
+
+void BM_Bind_MVC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::MeanValue, st.range(1) != 0); }
+void BM_Bind_GC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::Green, st.range(1) != 0); }
+void BM_Bind_HC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::Harmonic, st.range(1) != 0); }
+
+// Arguments: (grid, 0 = creature / 1 = subdivided ~100k).
+BENCHMARK(BM_Bind_MVC)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Bind_GC)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Bind_HC)
+    ->Args({32, 0})
+    ->Args({64, 0})
+    ->Args({64, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+// 2D: a 64-gon star cage and 100k points in a disc.
+void bind_2d(benchmark::State& state, cw::CoordMethod method) {
+  const int n = 64;
+  cw::Mesh cage;
+  cage.V.resize(n, 3);
+  cage.F.emplace_back();
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n, r = i % 2 ? 1.0 : 0.8;
+    cage.V.row(i) << r * std::cos(a), r * std::sin(a), 0;
+    cage.F[0].push_back(i);
+  }
+  const Eigen::Index np = 100000;
+  Eigen::MatrixXd P(np, 3);
+  for (Eigen::Index i = 0; i < np; ++i) {
+    const double a = 2.399963 * i, r = 0.75 * std::sqrt((i + 0.5) / np);  // Vogel spiral
+    P.row(i) << r * std::cos(a), r * std::sin(a), 0;
+  }
+  cw::BindOptions options;
+  options.grid = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(cw::bind_cage(P, cage, method, options).W.rows());
+}
+void BM_Bind2D_Bary(benchmark::State& st) { bind_2d(st, cw::CoordMethod::Barycentric); }
+void BM_Bind2D_MVC(benchmark::State& st) { bind_2d(st, cw::CoordMethod::MeanValue2D); }
+void BM_Bind2D_GC(benchmark::State& st) { bind_2d(st, cw::CoordMethod::Green); }
+void BM_Bind2D_HC(benchmark::State& st) { bind_2d(st, cw::CoordMethod::Harmonic); }
+BENCHMARK(BM_Bind2D_Bary)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Bind2D_MVC)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Bind2D_GC)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Bind2D_HC)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,166 @@
+// Frame time while dragging a cage handle: upload C + GPU deformation (transform feedback) + GPU
+// normals + draw (1280x720, 4x or no MSAA, mesh + cage + handles + grid) + glFinish, on headless EGL (llvmpipe on CPU
+// machines). Scenes: the bundled default scene (dense MVC weights and top-16), and a ~100k-vertex
+// sphere with a ~300-vertex cage (top-K sparse weights built from inverse distances: the renderer's
+// cost depends only on sizes and K), plus the identity (K = 1) path used for CPU-deformed positions.
+// Run: bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <GL/gl.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+#include "core/resources.h"
+#include "core/scene.h"
+#include "render/context.h"
+#include "render/renderer.h"
+
+namespace {
+
+constexpr int kWidth = 1280, kHeight = 720;
+
+cw::Mesh uv_sphere(int rings, int segments, double r) {
+  cw::Mesh m;
+  m.path = "uv_sphere";
+  const int n = 2 + (rings - 1) * segments;
+  m.V.resize(n, 3);
+  m.V.row(0) << 0, r, 0;
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      m.V.row(1 + (i - 1) * segments + j) << r * std::sin(th) * std::cos(ph), r * std::cos(th),
+          -r * std::sin(th) * std::sin(ph);
+    }
+  m.V.row(n - 1) << 0, -r, 0;
+  auto id = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) m.F.push_back({0, id(1, j), id(1, j + 1)});
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  for (int j = 0; j < segments; ++j) m.F.push_back({n - 1, id(rings - 1, j + 1), id(rings - 1, j)});
+  return m;
+}
+
+// K nearest cage vertices with normalised inverse-distance weights.
+cw::WeightMatrix nearest_weights(const Eigen::MatrixXd& V, const Eigen::MatrixXd& cage, int K) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<size_t>(V.rows()) * K);
+  std::vector<int> order(static_cast<size_t>(cage.rows()));
+  std::vector<double> d2(static_cast<size_t>(cage.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    for (Eigen::Index j = 0; j < cage.rows(); ++j) d2[j] = (cage.row(j) - V.row(i)).squaredNorm();
+    std::iota(order.begin(), order.end(), 0);
+    std::partial_sort(order.begin(), order.begin() + K, order.end(), [&](int a, int b) { return d2[a] < d2[b]; });
+    double sum = 0;
+    for (int k = 0; k < K; ++k) sum += 1.0 / (1e-9 + d2[order[k]]);
+    for (int k = 0; k < K; ++k) triplets.emplace_back(i, order[k], 1.0 / (1e-9 + d2[order[k]]) / sum);
+  }
+  cw::SparseRowMatrix S(V.rows(), cage.rows());
+  S.setFromTriplets(triplets.begin(), triplets.end());
+  return cw::WeightMatrix::from_sparse(std::move(S));
+}
+
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1e3 * (u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-3 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+struct Fixture {
+  cw::OffscreenContext context;
+  cw::Renderer renderer;
+  cw::Camera camera;
+};
+
+Fixture& gl() {
+  static Fixture f;
+  f.context.make_current();
+  return f;
+}
+
+// One drag: the first cage vertex moves a little every frame.
+void drag_loop(benchmark::State& state, Fixture& f, const Eigen::MatrixXd& controls, bool identity) {
+  Eigen::MatrixXd C = controls;
+  const Eigen::RowVector3d start = C.row(0);
+  f.renderer.render_offscreen(f.camera, kWidth, kHeight);  // warm up: shader JIT, buffers
+  glFinish();
+  int frame = 0;
+  const double cpu_start = process_cpu_ms();
+  for (auto _ : state) {
+    C.row(0) = start + 0.05 * std::sin(0.1 * frame++) * Eigen::RowVector3d(1, 0.5, 0);
+    if (identity) f.renderer.set_deformed_positions(C);
+    else f.renderer.set_controls(C);
+    f.renderer.render_offscreen(f.camera, kWidth, kHeight);
+    glFinish();
+  }
+  // CPU time of all threads (main + llvmpipe rasteriser threads) per frame: on a shared, overloaded
+  // machine this is steadier than wall time, and bounds the unloaded wall time from above.
+  state.counters["process_cpu_ms"] =
+      benchmark::Counter((process_cpu_ms() - cpu_start) / std::max<double>(1.0, static_cast<double>(state.iterations())));
+  state.counters["vertices"] = f.renderer.num_vertices();
+  state.counters["gpu_weight_MB"] = f.renderer.weight_gpu_bytes() / 1e6;
+}
+
+void setup_view(Fixture& f, const Eigen::MatrixXd& V) {
+  f.camera = cw::Camera{};
+  f.camera.set_view(cw::StandardView::ThreeQuarter);
+  f.camera.frame(V, static_cast<float>(kWidth) / kHeight);
+}
+
+void BM_DragDefaultScene(benchmark::State& state) {
+  static std::unique_ptr<cw::Scene> scene;
+  if (!scene) {
+    scene = std::make_unique<cw::Scene>(cw::load_scene(cw::resource_path("assets/default_scene.json")));
+    cw::bind_scene(*scene);
+  }
+  Fixture& f = gl();
+  f.renderer.set_offscreen_samples(static_cast<int>(state.range(1)));
+  f.renderer.set_mesh(*scene->mesh);
+  const int K = static_cast<int>(state.range(0));
+  const cw::WeightMatrix W = K > 0 ? scene->binding->W.top_k(K) : scene->binding->W;
+  f.renderer.set_weights(W);
+  f.renderer.set_cage(scene->posed_cage, scene->cage->F);
+  f.renderer.set_selected_handles({0});
+  setup_view(f, scene->mesh->V);
+  drag_loop(state, f, scene->binding->controls(scene->posed_cage), false);
+  state.SetLabel((K > 0 ? "top-" + std::to_string(K) : std::string("dense")) + ", msaa " +
+                 std::to_string(state.range(1)));
+}
+// Args: {K (0 = dense W), MSAA samples}
+BENCHMARK(BM_DragDefaultScene)->Args({0, 4})->Args({16, 4})->Args({16, 0})->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Drag100kVertices(benchmark::State& state) {
+  static cw::Mesh mesh = uv_sphere(251, 400, 1.0);   // 100,002 vertices
+  static cw::Mesh cage = uv_sphere(16, 20, 1.25);    // 302 vertices
+  Fixture& f = gl();
+  const int K = static_cast<int>(state.range(0));
+  f.renderer.set_offscreen_samples(static_cast<int>(state.range(1)));
+  f.renderer.set_mesh(mesh);
+  f.renderer.set_cage(cage.V, cage.F);
+  setup_view(f, cage.V);
+  if (K == 1) {  // identity path: CPU-deformed positions uploaded as C
+    f.renderer.set_deformed_positions(mesh.V);
+    drag_loop(state, f, mesh.V, true);
+    state.SetLabel("identity (K=1, C = positions), msaa " + std::to_string(state.range(1)));
+  } else {
+    f.renderer.set_weights(nearest_weights(mesh.V, cage.V, K));
+    drag_loop(state, f, cage.V, false);
+    state.SetLabel("top-" + std::to_string(K) + ", msaa " + std::to_string(state.range(1)));
+  }
+}
+// Args: {K (1 = identity path), MSAA samples}
+BENCHMARK(BM_Drag100kVertices)
+    ->Args({1, 4})
+    ->Args({16, 4})
+    ->Args({16, 0})
+    ->Args({8, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

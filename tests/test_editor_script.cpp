@@ -1,0 +1,246 @@
+// End-to-end: the real editor window under Xvfb, driven by a script through the same command
+// mechanism as the UI. Selects cage handles of the default scene, drags them, exports .glb files and
+// checks the exported meshes against W*C computed here (and the physical expectations: vertices near
+// the dragged handles follow the drag, far vertices barely move, undo restores the previous pose).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <tuple>
+#include <sstream>
+
+#include "core/mesh_io.h"
+#include "core/resources.h"
+#include "core/scene.h"
+#include "render/image.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && ::access((fs::path(d) / program).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The rows of P rounded to float and sorted: glTF stores float32 and may order vertices differently
+// from the source OBJ (the writer splits/orders vertices by face corners), so exported glb files are
+// compared with expected positions as point sets; files written from the same topology share an order.
+std::vector<std::tuple<float, float, float>> float_point_set(const Eigen::MatrixXd& P) {
+  std::vector<std::tuple<float, float, float>> out;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) out.emplace_back(float(P(i, 0)), float(P(i, 1)), float(P(i, 2)));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+double max_point_set_difference(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  const auto a = float_point_set(A), b = float_point_set(B);
+  if (a.size() != b.size()) return 1e30;
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    worst = std::max({worst, double(std::abs(std::get<0>(a[i]) - std::get<0>(b[i]))),
+                      double(std::abs(std::get<1>(a[i]) - std::get<1>(b[i]))),
+                      double(std::abs(std::get<2>(a[i]) - std::get<2>(b[i])))});
+  return worst;
+}
+
+struct EditorRun {
+  int exit_code = -1;
+  std::string stderr_text;
+};
+
+const char* const kXvfb = "xvfb-run -a -s \"-screen 0 1280x800x24\" ";
+
+// Runs the editor (by default under a virtual X server); stderr is captured.
+EditorRun run_editor(const std::string& args, const fs::path& dir, const std::string& prefix = kXvfb) {
+  const fs::path err = dir / "stderr.txt";
+  const std::string cmd = prefix + "\"" +
+                          CAGEWARP_BINARY + "\" " + args + " > \"" + (dir / "stdout.txt").string() + "\" 2> \"" +
+                          err.string() + "\"";
+  const int status = std::system(cmd.c_str());
+  EditorRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.stderr_text = read_text(err);
+  return r;
+}
+
+class EditorScript : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("cagewarp_editor_script_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir);
+  }
+  void require_xvfb() {
+    ASSERT_TRUE(on_path("xvfb-run"))
+        << "xvfb-run is not installed: the editor script test needs a virtual X server "
+           "(Debian: apt-get install xvfb xauth)";
+  }
+  fs::path write_script(const std::string& text) {
+    const fs::path p = dir / "script.txt";
+    std::ofstream(p) << text;
+    return p;
+  }
+  fs::path dir;
+};
+
+}  // namespace
+
+TEST_F(EditorScript, DragExportUndoThroughTheRealWindow) {
+  require_xvfb();
+  const std::string scene_path = cw::resource_path("assets/default_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  ASSERT_TRUE(scene.has_cage());
+  cw::bind_scene(scene);  // the same binding the editor computes (mvc)
+  const Eigen::MatrixXd& C = scene.posed_cage;
+  const double diagonal = cw::bbox_diagonal(scene.mesh->V);
+
+  // The top-most handle and its two nearest neighbours.
+  Eigen::Index top = 0;
+  C.col(1).maxCoeff(&top);
+  std::vector<std::pair<double, int>> by_distance;
+  for (Eigen::Index i = 0; i < C.rows(); ++i) by_distance.push_back({(C.row(i) - C.row(top)).norm(), int(i)});
+  std::sort(by_distance.begin(), by_distance.end());
+  const std::vector<int> handles = {by_distance[0].second, by_distance[1].second, by_distance[2].second};
+  const Eigen::Vector3d drag(0.0, 0.08 * diagonal, 0.04 * diagonal);
+
+  const fs::path moved = dir / "moved.glb", rest = dir / "rest.glb", redone = dir / "redone.glb";
+  const fs::path moved_obj = dir / "moved.obj";
+  const fs::path shot = dir / "shot.png", saved = dir / "saved.json";
+  std::ostringstream script;
+  script << std::setprecision(17);
+  script << "# drag three handles, export, undo, export, redo, save\n"
+         << "frame-all\n"
+         << "select-box 0 0 1024 640\n"
+         << "expect-selected " << C.rows() << "\n"
+         << "select-none\n"
+         << "click-handle " << handles[0] << "\n"
+         << "expect-selected 1\n"
+         << "select " << handles[0] << " " << handles[1] << " " << handles[2] << "\n"
+         << "expect-selected 3\n"
+         << "heatmap on\n"
+         << "drag " << drag.x() << " " << drag.y() << " " << drag.z() << "\n"
+         << "export " << moved.string() << "\n"
+         << "export " << moved_obj.string() << "\n"
+         << "screenshot " << shot.string() << "\n"
+         << "undo\n"
+         << "export " << rest.string() << "\n"
+         << "redo\n"
+         << "export " << redone.string() << "\n"
+         << "save-scene " << saved.string() << "\n"
+         << "quit\n";
+  const fs::path script_file = write_script(script.str());
+
+  // A smaller window than the virtual screen: fewer pixels for the software rasteriser per frame.
+  const EditorRun r =
+      run_editor("\"" + scene_path + "\" --size 1024x640 --script \"" + script_file.string() + "\"", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+
+  // Expected positions: W * C with and without the drag (computed here, on the CPU).
+  Eigen::MatrixXd C_moved = C;
+  for (int h : handles) C_moved.row(h) += drag.transpose();
+  const Eigen::MatrixXd expect_moved = scene.binding->deform(C_moved);
+  const Eigen::MatrixXd expect_rest = scene.binding->deform(C);
+
+  const cw::Mesh got_moved = cw::load_mesh(moved.string());
+  const cw::Mesh got_rest = cw::load_mesh(rest.string());
+  const cw::Mesh got_redone = cw::load_mesh(redone.string());
+  const cw::Mesh got_moved_obj = cw::load_mesh(moved_obj.string());
+  ASSERT_EQ(got_moved.V.rows(), scene.mesh->V.rows());
+  ASSERT_EQ(got_rest.V.rows(), scene.mesh->V.rows());
+  ASSERT_EQ(got_redone.V.rows(), scene.mesh->V.rows());
+  ASSERT_EQ(got_moved_obj.V.rows(), scene.mesh->V.rows());
+  const double tol = 1e-5 * diagonal + 1e-6;  // float32 in glb
+  EXPECT_LT(max_point_set_difference(got_moved.V, expect_moved), tol);
+  EXPECT_LT(max_point_set_difference(got_rest.V, expect_rest), tol) << "undo must restore the previous pose";
+  EXPECT_GT(max_point_set_difference(got_rest.V, expect_moved), 0.01 * drag.norm()) << "the drag must show";
+  EXPECT_LT((got_redone.V - got_moved.V).cwiseAbs().maxCoeff(), tol) << "redo must restore the drag";
+  // OBJ keeps the vertex order and full precision: row by row equal to W * C.
+  EXPECT_LT((got_moved_obj.V - expect_moved).cwiseAbs().maxCoeff(), 1e-9 * diagonal);
+
+  // Physical expectations from the glb files alone (same writer, same order in both).
+  const Eigen::MatrixXd displacement = got_moved.V - got_rest.V;
+  Eigen::Index nearest = 0;
+  (got_rest.V.rowwise() - C.row(top)).rowwise().squaredNorm().minCoeff(&nearest);
+  const Eigen::Vector3d near_move = displacement.row(nearest).transpose();
+  EXPECT_GT(near_move.dot(drag.normalized()), 0.3 * drag.norm()) << "the vertex nearest the handles follows the drag";
+  EXPECT_LT(near_move.norm(), 1.1 * drag.norm());
+  std::vector<double> far_moves;
+  for (Eigen::Index v = 0; v < got_rest.V.rows(); ++v) {
+    double to_handles = 1e30;
+    for (int h : handles) to_handles = std::min(to_handles, (got_rest.V.row(v) - C.row(h)).norm());
+    if (to_handles > 0.5 * diagonal) far_moves.push_back(displacement.row(v).norm());
+  }
+  ASSERT_GT(far_moves.size(), 100u);
+  std::sort(far_moves.begin(), far_moves.end());
+  EXPECT_LT(far_moves[far_moves.size() / 2], 0.05 * drag.norm()) << "far vertices barely move";
+
+  // The screenshot is the whole window; the saved scene has the dragged pose inline.
+  const cw::Image image = cw::read_png(shot.string());
+  EXPECT_GE(image.width, 640);
+  EXPECT_GE(image.height, 400);
+  const cw::Scene reloaded = cw::load_scene(saved.string());
+  EXPECT_LT((reloaded.posed_cage - C_moved).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(reloaded.mesh_file, scene.mesh_file);
+}
+
+TEST_F(EditorScript, ScriptErrorsExitNonZeroWithTheLine) {
+  require_xvfb();
+  const fs::path mesh = dir / "tetra.obj";  // small, so the run is about the script, not the scene
+  std::ofstream(mesh) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const std::string scene_path = mesh.string();
+  const fs::path script_file = write_script("box-cage 1\nselect 999999\nquit\n");
+  const EditorRun r = run_editor("\"" + scene_path + "\" --script \"" + script_file.string() + "\"", dir);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.stderr_text.find(script_file.string() + ":2"), std::string::npos) << r.stderr_text;
+  EXPECT_NE(r.stderr_text.find("does not exist"), std::string::npos) << r.stderr_text;
+
+  // A malformed script is rejected before the window opens.
+  const fs::path bad = write_script("undo\nfly 1 2\n");
+  const EditorRun r2 = run_editor("\"" + scene_path + "\" --script \"" + bad.string() + "\"", dir, "");
+  EXPECT_NE(r2.exit_code, 0);
+  EXPECT_NE(r2.stderr_text.find(bad.string() + ":2: unknown command 'fly'"), std::string::npos) << r2.stderr_text;
+}
+
+TEST_F(EditorScript, BoxCageForAMeshWithoutCage) {
+  require_xvfb();
+  // A mesh opened without a cage: the script creates a box cage, moves a corner and exports OBJ.
+  const fs::path mesh = dir / "tetra.obj";
+  std::ofstream(mesh) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const fs::path out = dir / "out.obj";
+  const fs::path script_file =
+      write_script("box-cage 1\nselect 0 1 2 3 4 5 6 7\ndrag 0.5 0 0\nexport " + out.string() + "\nquit\n");
+  const EditorRun r = run_editor("\"" + mesh.string() + "\" --script \"" + script_file.string() + "\"", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  const cw::Mesh got = cw::load_mesh(out.string());
+  ASSERT_EQ(got.V.rows(), 4);
+  // Moving every cage vertex translates the mesh (coordinates reproduce affine maps).
+  const Eigen::MatrixXd expected = (Eigen::MatrixXd(4, 3) << 0.5, 0, 0, 1.5, 0, 0, 0.5, 1, 0, 0.5, 0, 1).finished();
+  EXPECT_LT((got.V - expected).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST_F(EditorScript, WithoutADisplayPrintsAHint) {
+  const std::string scene_path = cw::resource_path("assets/default_scene.json");
+  const EditorRun r = run_editor("\"" + scene_path + "\"", dir, "env -u DISPLAY -u WAYLAND_DISPLAY ");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.stderr_text.find("cagewarp: no display; use `cagewarp render"), std::string::npos) << r.stderr_text;
+}

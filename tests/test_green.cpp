@@ -1,0 +1,289 @@
+// Green coordinates (Lipman, Levin, Cohen-Or 2008): closed forms against quadrature of the defining
+// integrals, reproduction of the identity, shape preservation under similarities (2D and 3D, convex and
+// non-convex cages), exterior extension, top-K on the vertex columns only, bad input.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "core/cage_2d.h"
+#include "core/cage_binding.h"
+#include "core/error.h"
+#include "core/green_coordinates.h"
+
+using namespace cw;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Mesh cube_cage() {
+  Mesh m;
+  m.V.resize(8, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
+  m.F = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  m.path = "cube.obj";
+  return m;
+}
+
+// An L-shaped prism: the non-convex polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) extruded to z in [0,1].
+Mesh l_prism_cage() {
+  Mesh m;
+  const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  m.V.resize(12, 3);
+  for (int i = 0; i < 6; ++i) {
+    m.V.row(i) << L[i][0], L[i][1], 0;
+    m.V.row(i + 6) << L[i][0], L[i][1], 1;
+  }
+  // Caps as triangles (the polygon is not convex, so no fan): bottom faces -z, top faces +z.
+  const int caps[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {3, 4, 5}};
+  for (auto& t : caps) {
+    m.F.push_back({t[0], t[2], t[1]});
+    m.F.push_back({t[0] + 6, t[1] + 6, t[2] + 6});
+  }
+  for (int i = 0; i < 6; ++i) {
+    const int j = (i + 1) % 6;
+    m.F.push_back({i, j, j + 6, i + 6});
+  }
+  m.path = "l_prism.obj";
+  return m;
+}
+
+Mesh l_polygon_cage() {
+  Mesh m;
+  m.V.resize(6, 3);
+  m.V << 0, 0, 0, 2, 0, 0, 2, 1, 0, 1, 1, 0, 1, 2, 0, 0, 2, 0;
+  m.F = {{0, 1, 2, 3, 4, 5}};
+  m.path = "l.obj";
+  return m;
+}
+
+Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+  Eigen::MatrixXd N(T.rows(), 3);
+  for (Eigen::Index j = 0; j < T.rows(); ++j) {
+    const Eigen::Vector3d a = V.row(T(j, 0)), b = V.row(T(j, 1)), c = V.row(T(j, 2));
+    N.row(j) = (b - a).cross(c - a).normalized().transpose();
+  }
+  return N;
+}
+
+// A similarity: rotation about an oblique axis, uniform scale, translation.
+Eigen::MatrixXd similarity(const Eigen::MatrixXd& X, double scale, bool planar) {
+  const Eigen::Matrix3d R = planar ? Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix()
+                                   : Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, -0.5).normalized()).toRotationMatrix();
+  const Eigen::RowVector3d t(0.3, -1.2, planar ? 0.0 : 2.5);
+  return ((scale * X * R.transpose()).rowwise() + t).eval();
+}
+
+}  // namespace
+
+TEST(Green3D, ClosedFormsMatchQuadratureOfTheDefiningIntegrals) {
+  // psi_j = int_t 1/(4 pi r), phi_k = int_t Gamma_k (xi - eta).n / (4 pi r^3) on one triangle of the cube.
+  const Mesh cube = cube_cage();
+  const Eigen::MatrixXi T = triangulate(cube.F);
+  const Eigen::Vector3d eta(0.3, 0.4, 0.6);
+  const Eigen::MatrixXd W = green_coordinates_3d(eta.transpose(), cube.V, T, nullptr, false, 1);
+  for (Eigen::Index j = 0; j < 2; ++j) {  // both triangles of the bottom face
+    const Eigen::Vector3d a = cube.V.row(T(j, 0)), b = cube.V.row(T(j, 1)), c = cube.V.row(T(j, 2));
+    const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const int steps = 300;
+    double psi = 0;
+    Eigen::Vector3d phi = Eigen::Vector3d::Zero();
+    for (int i = 0; i < steps; ++i)
+      for (int k = 0; k < steps - i; ++k)
+        for (int up = 0; up < 2; ++up) {
+          if (up && k == steps - i - 1) continue;
+          const double u = (i + (up ? 2.0 : 1.0) / 3) / steps, v = (k + (up ? 2.0 : 1.0) / 3) / steps;
+          const Eigen::Vector3d x = a + u * (b - a) + v * (c - a);
+          const double r = (x - eta).norm(), dA = area / (double(steps) * steps);
+          psi += dA / (4 * kPi * r);
+          const double dG = (x - eta).dot(n) / (4 * kPi * r * r * r) * dA;
+          phi += Eigen::Vector3d(1 - u - v, u, v) * dG;
+        }
+    EXPECT_NEAR(W(0, 8 + j), psi, 1e-5 * psi);
+    // This triangle's share of each vertex weight (all other faces contribute too, so recompute alone).
+    Eigen::MatrixXi one = T.row(j);
+    const Eigen::MatrixXd Wj = green_coordinates_3d(eta.transpose(), cube.V, one, nullptr, false, 1);
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(Wj(0, T(j, k)), phi(k), 1e-5) << "vertex " << k;
+  }
+}
+
+TEST(Green3D, ReproducesIdentityAndPartitionOfUnityInside) {
+  for (const Mesh& cage : {cube_cage(), l_prism_cage()}) {
+    const Eigen::MatrixXi T = triangulate(cage.F);
+    Eigen::MatrixXd P(5, 3);
+    P << 0.3, 0.4, 0.6, 0.5, 0.5, 0.5, 0.9, 0.1, 0.2, 0.05, 0.95, 0.5, 0.5, 0.5, 0.01;
+    int outside = -1;
+    const Eigen::MatrixXd W = green_coordinates_3d(P, cage.V, T, &outside);
+    EXPECT_EQ(outside, 0) << cage.path;
+    Eigen::MatrixXd C(W.cols(), 3);
+    C << cage.V, face_normals(cage.V, T);
+    const Eigen::MatrixXd X = W * C;
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      EXPECT_NEAR(W.row(i).head(cage.V.rows()).sum(), 1.0, 1e-10) << cage.path;
+      EXPECT_LT((X.row(i) - P.row(i)).norm(), 1e-10) << cage.path << " point " << i;
+    }
+  }
+}
+
+TEST(Green3D, SimilarityOfTheCageMovesTheMeshBySameSimilarity) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(0.02, 0.98);
+  for (const Mesh& cage : {cube_cage(), l_prism_cage()}) {
+    Eigen::MatrixXd P(60, 3);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      P.row(i) << U(rng), U(rng), U(rng);
+      if (cage.path == "l_prism.obj" && i % 2) P(i, 0) += 1.0;  // also the arm x in [1,2], y in [0,1]
+    }
+    const CageBinding binding = bind_cage(P, cage, CoordMethod::Green);
+    EXPECT_EQ(binding.W.cols(), cage.V.rows() + binding.cage_triangles.rows());
+    const Eigen::MatrixXd posed = similarity(cage.V, 1.7, false);
+    const Eigen::MatrixXd expected = similarity(P, 1.7, false);
+    const Eigen::MatrixXd X = binding.W.apply_exact(binding.controls(posed));
+    EXPECT_LT((X - expected).cwiseAbs().maxCoeff(), 1e-6) << cage.path;
+    // The float fast path agrees to its documented precision.
+    EXPECT_LT((binding.deform(posed) - expected).cwiseAbs().maxCoeff(), 1e-5 * 4) << cage.path;
+  }
+}
+
+TEST(Green3D, StretchFactorIsTheScaleOfASimilarity) {
+  const Mesh cube = cube_cage();
+  const Eigen::MatrixXi T = triangulate(cube.F);
+  const Eigen::MatrixXd C = green_face_controls_3d(cube.V, T, similarity(cube.V, 2.5, false));
+  for (Eigen::Index j = 0; j < C.rows(); ++j) EXPECT_NEAR(C.row(j).norm(), 2.5, 1e-12);
+  // A non-conformal stretch of one axis changes s_j only for faces whose plane contains that axis.
+  Eigen::MatrixXd stretched = cube.V;
+  stretched.col(0) *= 3;
+  const Eigen::MatrixXd S = green_face_controls_3d(cube.V, T, stretched);
+  // Bottom triangle (0,3,2): u=(0,1,0), v=(1,1,0) -> u'=(0,1,0), v'=(3,1,0): numerator 2 - 2 + 10 = 10.
+  EXPECT_NEAR(S.row(0).norm(), std::sqrt(10.0) / (std::sqrt(8.0) * 0.5), 1e-12);
+}
+
+TEST(Green3D, ExteriorPointsAreDetectedAndExtendedThroughTheNearestFace) {
+  const Mesh cube = cube_cage();
+  Eigen::MatrixXd P(4, 3);
+  P << 1.3, 0.5, 0.5, 0.5, -0.2, 0.4, 0.5, 0.5, 0.5, 2, 2, 2;
+  const CageBinding plain = [&] {
+    CageBinding b;
+    b.W = WeightMatrix::from_dense(green_coordinates_3d(P, cube.V, triangulate(cube.F), &b.outside_count, false));
+    return b;
+  }();
+  EXPECT_EQ(plain.outside_count, 3);
+  // Without the extension the outside points collapse (sum phi ~ 0).
+  EXPECT_NEAR(plain.W.dense().row(0).head(8).sum(), 0.0, 1e-10);
+  const CageBinding binding = bind_cage(P, cube, CoordMethod::Green);
+  EXPECT_EQ(binding.outside_count, 3);
+  const Eigen::MatrixXd posed = similarity(cube.V, 0.8, false);
+  const Eigen::MatrixXd X = binding.W.apply_exact(binding.controls(posed));
+  EXPECT_LT((X - similarity(P, 0.8, false)).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((binding.W.apply_exact(binding.controls(cube.V)) - P).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+TEST(Green3D, BendingTheCageMovesPointsSmoothly) {
+  // Moving one cage vertex moves nearby points more than far points, and the result stays finite.
+  const Mesh cube = cube_cage();
+  Eigen::MatrixXd P(2, 3);
+  P << 0.9, 0.9, 0.9, 0.1, 0.1, 0.1;
+  const CageBinding binding = bind_cage(P, cube, CoordMethod::Green);
+  Eigen::MatrixXd posed = cube.V;
+  posed.row(6) += Eigen::RowVector3d(0.3, 0.3, 0.3);
+  const Eigen::MatrixXd X = binding.W.apply_exact(binding.controls(posed));
+  ASSERT_TRUE(X.allFinite());
+  EXPECT_GT((X.row(0) - P.row(0)).norm(), 3 * (X.row(1) - P.row(1)).norm());
+}
+
+TEST(Green3D, TopKRenormalisesOnlyVertexColumns) {
+  const Mesh cube = cube_cage();
+  Eigen::MatrixXd P(3, 3);
+  P << 0.3, 0.4, 0.6, 0.5, 0.5, 0.5, 0.9, 0.1, 0.2;
+  const CageBinding binding = bind_cage(P, cube, CoordMethod::Green);
+  const WeightMatrix K = binding.W.top_k(12, true, cube.V.rows());
+  const Eigen::MatrixXd D = K.to_dense();
+  for (Eigen::Index i = 0; i < D.rows(); ++i) EXPECT_NEAR(D.row(i).head(8).sum(), 1.0, 1e-9);
+}
+
+TEST(Green2D, ClosedFormsMatchQuadratureAndReproduceIdentity) {
+  const Mesh L = l_polygon_cage();
+  const Cage2D cage = make_cage_2d(L);
+  Eigen::MatrixXd P(4, 2);
+  P << 0.5, 0.5, 1.5, 0.6, 0.4, 1.7, 0.99, 0.99;
+  const Eigen::MatrixXd W = green_coordinates_2d(P, cage, nullptr, false, 1);
+  const int nv = 6;
+  // Quadrature of psi_j = -(1/2pi) int log r and phi = (1/2pi) int Gamma (xi-eta).n / r^2 for point 0.
+  for (int j = 0; j < 6; ++j) {
+    const Eigen::Vector2d a = cage.P.row(cage.loop[j]), b = cage.P.row(cage.loop[(j + 1) % 6]);
+    const double len = (b - a).norm();
+    const Eigen::Vector2d n((b - a).y() / len, -(b - a).x() / len);
+    const Eigen::Vector2d eta = P.row(0);
+    const int steps = 20000;
+    double psi = 0;
+    for (int i = 0; i < steps; ++i) {
+      const Eigen::Vector2d x = a + (i + 0.5) / steps * (b - a);
+      psi += -len / steps * std::log((x - eta).norm()) / (2 * kPi);
+    }
+    EXPECT_NEAR(W(0, nv + j), psi, 1e-7) << "edge " << j;
+  }
+  Eigen::MatrixXd C(12, 3);
+  C.topRows(6) = L.V;
+  C.bottomRows(6) = green_edge_controls_2d(L.V, cage.loop, L.V);
+  const Eigen::MatrixXd X = W * C;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    EXPECT_NEAR(W.row(i).head(nv).sum(), 1.0, 1e-12);
+    EXPECT_LT((X.row(i).head(2) - P.row(i)).norm(), 1e-12);
+  }
+}
+
+TEST(Green2D, SimilarityPreservedThroughBindCageIncludingOutsidePoints) {
+  const Mesh L = l_polygon_cage();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(0.01, 0.99);
+  Eigen::MatrixXd P(41, 3);
+  for (Eigen::Index i = 0; i < 40; ++i) P.row(i) << U(rng) + (i % 3 == 1 ? 1 : 0), U(rng) + (i % 3 == 2 ? 1 : 0), 0.0;
+  P.row(40) << 1.5, 1.5, 0;  // outside: in the notch of the L
+  const CageBinding binding = bind_cage(P, L, CoordMethod::Green);
+  EXPECT_EQ(binding.outside_count, 1);
+  EXPECT_EQ(binding.W.cols(), 12);
+  const Eigen::MatrixXd posed = similarity(L.V, 0.6, true);
+  const Eigen::MatrixXd X = binding.W.apply_exact(binding.controls(posed));
+  EXPECT_LT((X - similarity(P, 0.6, true)).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(Green2D, ClockwisePolygonGivesTheSameDeformation) {
+  Mesh L = l_polygon_cage();
+  Mesh R = L;
+  std::reverse(R.F[0].begin(), R.F[0].end());
+  Eigen::MatrixXd P(2, 3);
+  P << 0.5, 0.5, 0, 1.5, 0.5, 0;
+  Eigen::MatrixXd posed = L.V;
+  posed.row(2) += Eigen::RowVector3d(0.4, 0.2, 0);
+  const CageBinding a = bind_cage(P, L, CoordMethod::Green), b = bind_cage(P, R, CoordMethod::Green);
+  EXPECT_LT((a.W.apply_exact(a.controls(posed)) - b.W.apply_exact(b.controls(posed))).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(GreenBadInput, ZeroAreaFaceAndSelfIntersectingPolygonAreRejected) {
+  Mesh cube = cube_cage();
+  cube.V.row(2) = cube.V.row(1);  // face (1,2,6,5) and (0,3,2,1) now contain a repeated point
+  Eigen::MatrixXd P(1, 3);
+  P << 0.5, 0.5, 0.5;
+  try {
+    bind_cage(P, cube, CoordMethod::Green);
+    FAIL() << "expected cw::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cube.obj"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("zero area"), std::string::npos) << e.what();
+  }
+  Mesh bowtie;
+  bowtie.V.resize(4, 3);
+  bowtie.V << 0, 0, 0, 1, 1, 0, 1, 0, 0, 0, 1, 0;
+  bowtie.F = {{0, 1, 2, 3}};
+  bowtie.path = "bowtie.obj";
+  try {
+    bind_cage(P, bowtie, CoordMethod::Green);
+    FAIL() << "expected cw::Error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("bowtie.obj"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("intersect"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,304 @@
+// GPU tests of the renderer through headless EGL: transform-feedback read-back of the skinned
+// positions against core's CPU W*C (dense, sparse top-K, identity K=1, many controls), GPU normals
+// against cw::vertex_normals, heatmap range, input validation and the too-old-context / no-display /
+// broken-shader error paths.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <random>
+#include <unistd.h>
+
+#include "core/error.h"
+#include "core/mesh.h"
+#include "core/resources.h"
+#include "core/weight_matrix.h"
+#include "render/context.h"
+#include "render/renderer.h"
+#include "render/shader_program.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Closed UV sphere (quads + triangle fans at the poles), radius r.
+cw::Mesh uv_sphere(int rings, int segments, double r) {
+  cw::Mesh m;
+  m.path = "uv_sphere";
+  const int n = 2 + (rings - 1) * segments;
+  m.V.resize(n, 3);
+  m.V.row(0) << 0, r, 0;
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      m.V.row(1 + (i - 1) * segments + j) << r * std::sin(th) * std::cos(ph), r * std::cos(th),
+          -r * std::sin(th) * std::sin(ph);
+    }
+  m.V.row(n - 1) << 0, -r, 0;
+  auto id = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) m.F.push_back({0, id(1, j), id(1, j + 1)});
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  for (int j = 0; j < segments; ++j) m.F.push_back({n - 1, id(rings - 1, j + 1), id(rings - 1, j)});
+  return m;
+}
+
+// Rows sum to one, some weights negative (like MVC outside the kernel / Green coordinates).
+Eigen::MatrixXd random_weights(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.2, 1.0);
+  Eigen::MatrixXd W(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) W(i, j) = u(rng);
+    W.row(i) /= W.row(i).sum();
+  }
+  return W;
+}
+
+Eigen::MatrixXd random_controls(int count, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  Eigen::MatrixXd C(count, 3);
+  for (int i = 0; i < count; ++i) C.row(i) << u(rng), u(rng), u(rng) + 5.0;  // off-origin, like real scenes
+  return C;
+}
+
+// max |gpu - cpu| relative to the largest coordinate magnitude.
+double relative_error(const Eigen::MatrixXf& gpu, const Eigen::MatrixXd& cpu) {
+  EXPECT_EQ(gpu.rows(), cpu.rows());
+  EXPECT_EQ(gpu.cols(), cpu.cols());
+  const double scale = std::max(cpu.cwiseAbs().maxCoeff(), 1e-12);
+  return (gpu.cast<double>() - cpu).cwiseAbs().maxCoeff() / scale;
+}
+
+class RenderGpu : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { context_ = std::make_unique<cw::OffscreenContext>(); }
+  static void TearDownTestSuite() { context_.reset(); }
+  void SetUp() override { context_->make_current(); }
+  static std::unique_ptr<cw::OffscreenContext> context_;
+};
+std::unique_ptr<cw::OffscreenContext> RenderGpu::context_;
+
+TEST_F(RenderGpu, ContextIsAtLeast41Core) {
+  EXPECT_FALSE(context_->platform_name().empty());
+  EXPECT_NE(context_->description().find("OpenGL"), std::string::npos);
+  EXPECT_NO_THROW(cw::check_current_gl_version(cw::GLVersion{4, 1}, "test"));
+}
+
+TEST_F(RenderGpu, RestMeshReadsBackExactly) {
+  const cw::Mesh m = uv_sphere(8, 12, 1.5);
+  cw::Renderer r;
+  r.set_mesh(m);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), m.V), 1e-7);
+}
+
+TEST_F(RenderGpu, DenseWeightsMatchCpu) {
+  const cw::Mesh m = uv_sphere(10, 16, 1.0);
+  const int controls = 37;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 1));
+  const Eigen::MatrixXd C = random_controls(controls, 2);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(W);
+  r.set_controls(C);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5);
+  EXPECT_EQ(r.weight_gpu_bytes(), static_cast<size_t>(m.num_vertices()) * controls * sizeof(float));
+
+  // A second frame: only C changes.
+  const Eigen::MatrixXd C2 = random_controls(controls, 3);
+  r.set_controls(C2);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C2)), 1e-5);
+}
+
+TEST_F(RenderGpu, SparseTopKWeightsMatchCpu) {
+  const cw::Mesh m = uv_sphere(10, 16, 1.0);
+  const int controls = 50;
+  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 4));
+  const Eigen::MatrixXd C = random_controls(controls, 5);
+  cw::Renderer r;
+  r.set_mesh(m);
+  for (int K : {1, 4, 16, 24}) {
+    const cw::WeightMatrix W = dense.top_k(K);
+    ASSERT_TRUE(W.is_sparse());
+    r.set_weights(W);
+    r.set_controls(C);
+    EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5) << "K = " << K;
+  }
+}
+
+TEST_F(RenderGpu, ManyControlsFitTheTextureBufferPath) {
+  // More controls than any uniform array could hold (e.g. a dense lattice).
+  const cw::Mesh m = uv_sphere(6, 8, 1.0);
+  const int controls = 6000;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 6));
+  const Eigen::MatrixXd C = random_controls(controls, 7);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(W);
+  r.set_controls(C);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5);
+  r.set_weights(W.top_k(8));
+  r.set_controls(C);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.top_k(8).apply(C)), 1e-5);
+}
+
+TEST_F(RenderGpu, DeformedPositionsUseIdentityPath) {
+  const cw::Mesh m = uv_sphere(8, 12, 1.0);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), 9, 8)));
+  Eigen::MatrixXd V = m.V;
+  for (int i = 0; i < V.rows(); ++i) {  // a twist about y: non-linear in the rest positions
+    const double a = 0.8 * V(i, 1), x = V(i, 0), z = V(i, 2);
+    V(i, 0) = std::cos(a) * x - std::sin(a) * z;
+    V(i, 2) = std::sin(a) * x + std::cos(a) * z;
+  }
+  r.set_deformed_positions(V);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), V), 1e-6);
+  // Identity W is K = 1: one (index, weight) pair plus a span per vertex.
+  EXPECT_EQ(r.weight_gpu_bytes(), static_cast<size_t>(m.num_vertices()) * 4 * sizeof(float));
+  V.col(1) *= 2.0;
+  r.set_deformed_positions(V);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), V), 1e-6);
+}
+
+TEST_F(RenderGpu, GpuNormalsMatchCpuVertexNormalsOfDeformedMesh) {
+  const cw::Mesh m = uv_sphere(10, 16, 1.0);
+  // Dense identity W with C = a stretched, twisted copy of the rest shape.
+  const cw::WeightMatrix W =
+      cw::WeightMatrix::from_dense(Eigen::MatrixXd::Identity(m.num_vertices(), m.num_vertices()));
+  Eigen::MatrixXd C = m.V;
+  for (int i = 0; i < C.rows(); ++i) {
+    const double a = 0.6 * C(i, 1), x = 1.7 * C(i, 0), z = C(i, 2);
+    C(i, 0) = std::cos(a) * x - std::sin(a) * z;
+    C(i, 2) = std::sin(a) * x + std::cos(a) * z;
+  }
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(W);
+  r.set_controls(C);
+  const Eigen::MatrixXd P = W.apply(C);
+  const Eigen::MatrixXd N = cw::vertex_normals(P, cw::triangulate(m.F));
+  const Eigen::MatrixXf gpu = r.read_back_deformed_normals();
+  ASSERT_EQ(gpu.rows(), N.rows());
+  for (int i = 0; i < N.rows(); ++i) {
+    EXPECT_NEAR(gpu.row(i).norm(), 1.0, 1e-5);
+    EXPECT_GT(gpu.row(i).cast<double>().dot(N.row(i)), 1.0 - 1e-4) << "vertex " << i;
+  }
+}
+
+TEST_F(RenderGpu, HeatmapRangeIsTheWeightColumnRange) {
+  const cw::Mesh m = uv_sphere(8, 12, 1.0);
+  const Eigen::MatrixXd Wd = random_weights(m.num_vertices(), 10, 10);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(cw::WeightMatrix::from_dense(Wd));
+  r.set_heatmap_column(3);
+  EXPECT_TRUE(r.style().show_heatmap);
+  double lo = 0, hi = 0;
+  r.heatmap_range(lo, hi);
+  EXPECT_NEAR(lo, std::min(0.0, Wd.col(3).minCoeff()), 1e-6);
+  EXPECT_NEAR(hi, Wd.col(3).maxCoeff(), 1e-6);
+  // Sparse: only kept weights count.
+  const cw::WeightMatrix W4 = cw::WeightMatrix::from_dense(Wd).top_k(4);
+  r.set_weights(W4);
+  r.set_heatmap_column(3);
+  r.heatmap_range(lo, hi);
+  EXPECT_NEAR(hi, W4.to_dense().col(3).maxCoeff(), 1e-6);
+  r.set_heatmap_column(-1);
+  EXPECT_FALSE(r.style().show_heatmap);
+}
+
+TEST_F(RenderGpu, ShapeMismatchesAreClearErrors) {
+  const cw::Mesh m = uv_sphere(6, 8, 1.0);
+  cw::Renderer r;
+  r.set_mesh(m);
+  EXPECT_THROW(r.set_weights(cw::WeightMatrix::from_dense(Eigen::MatrixXd::Ones(m.num_vertices() + 1, 4))),
+               cw::Error);
+  r.set_weights(cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), 4, 11)));
+  try {
+    r.set_controls(Eigen::MatrixXd::Zero(5, 3));
+    FAIL() << "expected cw::Error";
+  } catch (const cw::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("expected 4x3"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(r.set_deformed_positions(Eigen::MatrixXd::Zero(3, 3)), cw::Error);
+  EXPECT_THROW(r.set_cage(Eigen::MatrixXd::Zero(3, 3), cw::Polygons{{0, 1, 7}}), cw::Error);
+  EXPECT_THROW(r.render_image(cw::Camera{}, 0, 10), cw::Error);
+  cw::Mesh broken = m;
+  broken.F.push_back({0, 1, 100000});
+  EXPECT_THROW(r.set_mesh(broken), cw::Error);
+}
+
+TEST_F(RenderGpu, BrokenShaderNamesTheFileAndLog) {
+  const fs::path dir = fs::temp_directory_path() / ("cagewarp_shaders_" + std::to_string(::getpid()));
+  fs::create_directories(dir / "shaders");
+  for (const auto& entry : fs::directory_iterator(fs::path(cw::resource_path("shaders/mesh.frag")).parent_path()))
+    fs::copy_file(entry.path(), dir / "shaders" / entry.path().filename(), fs::copy_options::overwrite_existing);
+  {
+    std::ofstream out(dir / "shaders" / "mesh.frag", std::ios::trunc);
+    out << "#version 410 core\nout vec4 c;\nvoid main() { c = vec4(undefined_symbol); }\n";
+  }
+  ::setenv("CAGEWARP_DATA", dir.c_str(), 1);
+  std::string message;
+  try {
+    cw::Renderer r;
+  } catch (const cw::Error& e) {
+    message = e.what();
+  }
+  ::unsetenv("CAGEWARP_DATA");
+  fs::remove_all(dir);
+  EXPECT_NE(message.find("mesh.frag"), std::string::npos) << message;
+  EXPECT_NE(message.find("compilation failed"), std::string::npos) << message;
+  EXPECT_NE(message.find("undefined_symbol"), std::string::npos) << message;
+}
+
+TEST(RenderContext, TooNewVersionRequestIsAClearError) {
+  // Stands in for an old driver: no platform can give a 9.9 context.
+  cw::OffscreenContext::Options options;
+  options.version = {9, 9};
+  try {
+    cw::OffscreenContext context(options);
+    FAIL() << "expected cw::Error";
+  } catch (const cw::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("EGL"), std::string::npos) << m;
+    EXPECT_NE(m.find("9.9"), std::string::npos) << m;
+  }
+}
+
+TEST(RenderContext, UnknownPlatformOverrideIsAClearError) {
+  ::setenv("CAGEWARP_EGL_PLATFORM", "bogus", 1);
+  EXPECT_THROW(cw::OffscreenContext context, cw::Error);
+  ::unsetenv("CAGEWARP_EGL_PLATFORM");
+}
+
+TEST(RenderContext, WindowWithoutDisplayIsAClearError) {
+  const char* display = std::getenv("DISPLAY");
+  const char* wayland = std::getenv("WAYLAND_DISPLAY");
+  const std::string saved_display = display ? display : "", saved_wayland = wayland ? wayland : "";
+  ::unsetenv("DISPLAY");
+  ::unsetenv("WAYLAND_DISPLAY");
+  std::string message;
+  try {
+    cw::WindowContext window;
+  } catch (const cw::Error& e) {
+    message = e.what();
+  }
+  if (!saved_display.empty()) ::setenv("DISPLAY", saved_display.c_str(), 1);
+  if (!saved_wayland.empty()) ::setenv("WAYLAND_DISPLAY", saved_wayland.c_str(), 1);
+  EXPECT_NE(message.find("GLFW"), std::string::npos) << message;
+  EXPECT_NE(message.find("display"), std::string::npos) << message;
+}
+
+TEST(RenderShaders, IncludesAreExpanded) {
+  const std::string source = cw::load_shader_source("mesh.frag");
+  EXPECT_NE(source.find("vec3 to_linear(vec3 c)"), std::string::npos);  // from common.glsl
+  EXPECT_EQ(source.find("#include"), std::string::npos);
+}
+
+}  // namespace

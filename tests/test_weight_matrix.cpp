@@ -1,0 +1,190 @@
+// WeightMatrix: dense/sparse storage, top-K truncation with renormalisation, apply() against the
+// naive product (float SIMD path, far-from-origin controls, both SIMD levels), memory accounting,
+// and the top-K deformation error measure.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "core/error.h"
+#include "core/weight_matrix.h"
+
+namespace {
+
+using Eigen::MatrixXd;
+
+// Random rows that sum to 1 with a few dominant entries (like coordinates), some negative.
+MatrixXd random_weights(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.05, 1.0);
+  MatrixXd W(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) W(i, j) = std::pow(std::max(0.0, u(rng)), 6) - 0.002;
+    W.row(i) /= W.row(i).sum();
+  }
+  return W;
+}
+
+MatrixXd random_controls(int n, unsigned seed, double offset = 0.0) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  MatrixXd C(n, 3);
+  for (int i = 0; i < C.size(); ++i) C.data()[i] = u(rng) + offset;
+  return C;
+}
+
+double extent(const MatrixXd& P) { return (P.colwise().maxCoeff() - P.colwise().minCoeff()).norm(); }
+
+TEST(WeightMatrix, DenseApplyMatchesNaiveProduct) {
+  // sizes that exercise the row blocks (256), the 4-column steps and both tails
+  for (auto [rows, cols] : {std::pair{1, 1}, {7, 5}, {300, 13}, {1000, 150}, {2500, 37}}) {
+    const MatrixXd Wd = random_weights(rows, cols, rows + cols);
+    const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+    for (double offset : {0.0, 1e5}) {
+      const MatrixXd C = random_controls(cols, 3, offset);
+      const MatrixXd naive = Wd * C;
+      const MatrixXd out = W.apply(C);
+      ASSERT_EQ(out.rows(), rows);
+      ASSERT_EQ(out.cols(), 3);
+      // float path: error relative to the extent of C, independent of the offset
+      EXPECT_LE((out - naive).cwiseAbs().maxCoeff(), 2e-6 * extent(C)) << rows << "x" << cols << " offset " << offset;
+      EXPECT_LE((W.apply_exact(C) - naive).cwiseAbs().maxCoeff(), 1e-12 * (1 + std::abs(offset)));
+    }
+  }
+}
+
+TEST(WeightMatrix, BaselineSimdApplyMatches) {
+  const MatrixXd Wd = random_weights(777, 61, 4);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  const MatrixXd C = random_controls(61, 5);
+  cw::set_simd_baseline_only(true);
+  const MatrixXd a = W.apply(C);
+  cw::set_simd_baseline_only(false);
+  EXPECT_LE((a - Wd * C).cwiseAbs().maxCoeff(), 2e-6 * extent(C));
+}
+
+TEST(WeightMatrix, ApplyWithOtherColumnCounts) {
+  const MatrixXd Wd = random_weights(50, 9, 6);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  MatrixXd C = MatrixXd::Random(9, 5);
+  EXPECT_LE((W.apply(C) - Wd * C).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_THROW(W.apply(MatrixXd::Zero(8, 3)), cw::Error);
+}
+
+TEST(WeightMatrix, TopKAtLeastColsEqualsDense) {
+  const MatrixXd Wd = random_weights(40, 12, 7);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  for (int K : {12, 13, 100}) {
+    const cw::WeightMatrix T = W.top_k(K);
+    EXPECT_EQ(T.to_dense(), Wd);
+    const cw::TopKError e = cw::topk_error(W, T, random_controls(12, 8));
+    EXPECT_EQ(e.max_relative, 0.0);
+    EXPECT_EQ(e.rms_relative, 0.0);
+  }
+  EXPECT_THROW(W.top_k(0), cw::Error);
+}
+
+TEST(WeightMatrix, TopKKeepsLargestAndRenormalises) {
+  const MatrixXd Wd = random_weights(200, 30, 9);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  for (int K : {1, 4, 8}) {
+    const cw::WeightMatrix T = W.top_k(K);
+    ASSERT_TRUE(T.is_sparse());
+    const MatrixXd D = T.to_dense();
+    for (int i = 0; i < Wd.rows(); ++i) {
+      EXPECT_NEAR(D.row(i).sum(), 1.0, 1e-12);  // partition of unity kept
+      // exactly the K largest |w| survive, all scaled by the same factor
+      std::vector<double> mags(Wd.cols());
+      for (int j = 0; j < Wd.cols(); ++j) mags[j] = std::abs(Wd(i, j));
+      std::vector<double> sorted = mags;
+      std::sort(sorted.rbegin(), sorted.rend());
+      const double threshold = sorted[K - 1];
+      int kept = 0;
+      double kept_sum = 0;
+      for (int j = 0; j < Wd.cols(); ++j)
+        if (mags[j] >= threshold) kept_sum += Wd(i, j);
+      for (int j = 0; j < Wd.cols(); ++j) {
+        if (D(i, j) != 0.0) {
+          ++kept;
+          EXPECT_GE(mags[j], threshold);
+          EXPECT_NEAR(D(i, j), Wd(i, j) / kept_sum, 1e-12);
+        }
+      }
+      EXPECT_EQ(kept, K);
+    }
+    // without renormalisation the kept weights are unchanged
+    const MatrixXd raw = W.top_k(K, false).to_dense();
+    for (int i = 0; i < raw.size(); ++i)
+      if (raw.data()[i] != 0.0) EXPECT_EQ(raw.data()[i], Wd.data()[i]);
+  }
+}
+
+TEST(WeightMatrix, TopKAffineColumnsOnly) {
+  // first 6 columns affine (sum to 1), last 4 are non-affine terms that must stay unscaled
+  MatrixXd Wd(3, 10);
+  Wd << 0.5, 0.3, 0.1, 0.05, 0.03, 0.02, 0.9, -0.8, 0.01, 0.001,  //
+      0.2, 0.2, 0.2, 0.2, 0.1, 0.1, 0.0, 0.0, 0.0, 0.0,            //
+      1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 0.3, 0.2, 0.1;
+  const MatrixXd D = cw::WeightMatrix::from_dense(Wd).top_k(4, true, 6).to_dense();
+  // row 0 keeps 0.9, -0.8, 0.5, 0.3: affine part rescaled to sum 1, the others as they were
+  EXPECT_NEAR(D(0, 0), 0.5 / 0.8, 1e-12);
+  EXPECT_NEAR(D(0, 1), 0.3 / 0.8, 1e-12);
+  EXPECT_EQ(D(0, 6), 0.9);
+  EXPECT_EQ(D(0, 7), -0.8);
+  EXPECT_NEAR(D.row(1).head(6).sum(), 1.0, 1e-12);
+  EXPECT_NEAR(D(2, 0), 1.0, 1e-12);
+}
+
+TEST(WeightMatrix, TopKOfSparseAndSparseApply) {
+  const MatrixXd Wd = random_weights(120, 40, 10);
+  const cw::WeightMatrix T16 = cw::WeightMatrix::from_dense(Wd).top_k(16);
+  const cw::WeightMatrix T4 = T16.top_k(4);
+  const cw::WeightMatrix direct = cw::WeightMatrix::from_dense(Wd).top_k(4);
+  EXPECT_LE((T4.to_dense() - direct.to_dense()).cwiseAbs().maxCoeff(), 1e-12);
+  const MatrixXd C = random_controls(40, 11);
+  EXPECT_LE((T16.apply(C) - T16.to_dense() * C).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(WeightMatrix, TopKErrorMeasuresDeformationDifference) {
+  const MatrixXd Wd = random_weights(300, 50, 12);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  const MatrixXd C = random_controls(50, 13);
+  const cw::WeightMatrix T = W.top_k(3);
+  const cw::TopKError e = cw::topk_error(W, T, C);
+  const MatrixXd A = Wd * C, B = T.to_dense() * C;
+  const Eigen::VectorXd dist = (B - A).rowwise().norm();
+  const double diag = extent(A);
+  EXPECT_NEAR(e.max_relative, dist.maxCoeff() / diag, 1e-12);
+  EXPECT_NEAR(e.rms_relative, std::sqrt(dist.squaredNorm() / dist.size()) / diag, 1e-12);
+  EXPECT_GT(e.max_relative, 0.0);
+  EXPECT_LE(e.rms_relative, e.max_relative);
+  EXPECT_LT(cw::topk_error(W, W.top_k(20), C).rms_relative, e.rms_relative);
+  EXPECT_THROW(cw::topk_error(W, cw::WeightMatrix::from_dense(random_weights(10, 50, 1)), C), cw::Error);
+}
+
+TEST(WeightMatrix, MemoryBytes) {
+  const int rows = 1000, cols = 64;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(rows, cols, 14));
+  const size_t dense_weights = size_t(rows) * cols * sizeof(double);
+  EXPECT_GE(W.memory_bytes(), dense_weights);
+  EXPECT_LE(W.memory_bytes(), dense_weights * 2);  // + float copy + row sums
+  const cw::WeightMatrix T = W.top_k(8);
+  EXPECT_EQ(T.sparse().nonZeros(), rows * 8);
+  EXPECT_GE(T.memory_bytes(), size_t(rows) * 8 * (sizeof(double) + sizeof(int)));
+  EXPECT_LE(T.memory_bytes(), size_t(rows) * 8 * (sizeof(double) + sizeof(int)) + (rows + 1) * sizeof(int) + 64);
+  EXPECT_LT(T.memory_bytes(), W.memory_bytes() / 5);
+  EXPECT_EQ(cw::WeightMatrix().memory_bytes(), 0u);
+  EXPECT_TRUE(cw::WeightMatrix().empty());
+}
+
+TEST(WeightMatrix, LargeApplyIsMultithreadedAndExact) {
+  // big enough to take the threaded path (> 2e5 multiply-adds)
+  const MatrixXd Wd = random_weights(5000, 150, 15);
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(Wd);
+  const MatrixXd C = random_controls(150, 16, 3.0);
+  MatrixXd out(1, 1);
+  W.apply(C, out);  // resizes
+  EXPECT_LE((out - Wd * C).cwiseAbs().maxCoeff(), 2e-6 * extent(C));
+}
+
+}  // namespace
