@@ -3,7 +3,7 @@ JOBS ?= $(shell nproc)
 .PHONY: run test test-release test-asan build deps bench clean
 
 deps:
-	./scripts/install-deps.sh
+	./.ci/install-deps.sh
 
 build: deps
 	cmake --preset release >/dev/null

@@ -118,7 +118,7 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
       binding.W = WeightMatrix::from_dense(harmonic_coordinates_2d(V, cage2, options, progress, &outside));
       break;
     case CoordMethod::Green:
-      binding.W = WeightMatrix::from_dense(green_coordinates_2d(V, cage2, &outside, true, options.threads));
+      binding.W = WeightMatrix::from_dense(green_coordinates_2d(V, cage2, &outside, true, options.threads, progress));
       break;
   }
   binding.outside_count = outside;
@@ -175,7 +175,8 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
     case CoordMethod::Green:
       check_triangle_areas(cage, binding.cage_triangles);
       binding.W = WeightMatrix::from_dense(green_coordinates_3d(V, cage.V, binding.cage_triangles,
-                                                                &binding.outside_count, true, options.threads));
+                                                                &binding.outside_count, true, options.threads,
+                                                                progress));
       return binding;
     case CoordMethod::Barycentric:
     case CoordMethod::MeanValue2D:

@@ -1,10 +1,12 @@
 #include "core/green_coordinates.h"
 
 #include "core/barycentric_coordinates.h"
+#include "core/error.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
 #include <thread>
@@ -16,60 +18,35 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Runs fn(i) for i in [0, n) over `threads` threads (0 = all). The calling thread works too and is the
+// only one that calls `progress`; when it returns false the remaining chunks are skipped and
+// cw::Error("cancelled") is thrown.
 template <class Fn>
-void parallel_chunks(Eigen::Index n, int threads, Fn&& fn) {
+void parallel_chunks(Eigen::Index n, int threads, const std::function<bool(double)>& progress, Fn&& fn) {
   const unsigned hw = std::thread::hardware_concurrency();
   int count = threads > 0 ? threads : static_cast<int>(hw ? hw : 1);
   const Eigen::Index chunk = 64;
-  count = static_cast<int>(std::min<Eigen::Index>(count, (n + chunk - 1) / chunk));
-  std::atomic<Eigen::Index> next{0};
-  auto worker = [&]() {
+  count = static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(count, (n + chunk - 1) / chunk)));
+  std::atomic<Eigen::Index> next{0}, done{0};
+  std::atomic<bool> cancelled{false};
+  auto worker = [&](bool report) {
     for (;;) {
+      if (cancelled.load(std::memory_order_relaxed)) return;
       const Eigen::Index begin = next.fetch_add(chunk);
       if (begin >= n) return;
       const Eigen::Index end = std::min(n, begin + chunk);
       for (Eigen::Index i = begin; i < end; ++i) fn(i);
+      const Eigen::Index finished = done.fetch_add(end - begin) + (end - begin);
+      if (report && progress && !progress(static_cast<double>(finished) / static_cast<double>(n)))
+        cancelled.store(true);
     }
   };
-  if (count <= 1) {
-    worker();
-    return;
-  }
   std::vector<std::thread> pool;
-  for (int t = 0; t < count; ++t) pool.emplace_back(worker);
+  for (int t = 1; t < count; ++t) pool.emplace_back(worker, false);
+  worker(true);
   for (auto& t : pool) t.join();
-}
-
-// atan2 to full double precision without a library call (branch-free, so loops over it vectorise):
-// reduce to a = min/max in [0,1], then to |t| <= tan(pi/8), halve the angle once, and sum the Taylor
-// series of atan to order 23 (|u| <= 0.199: truncation < 3e-17 relative).
-__attribute__((always_inline)) inline double fast_atan2(double y, double x) {
-  const double ay = std::abs(y), ax = std::abs(x);
-  const double mx = std::max(ax, ay), mn = std::min(ax, ay);
-  const double a = mn / std::max(mx, 1e-300);
-  const double reduced = (a - 1) / (a + 1);
-  // Selections as arithmetic blends (0/1 factors) so the compiler needs no branches.
-  const double big = static_cast<double>(a > 0.41421356237309503);
-  const double t = a + big * (reduced - a);
-  const double u = t / (1 + std::sqrt(1 + t * t));
-  const double u2 = u * u;
-  double p = -1.0 / 23;
-  p = p * u2 + 1.0 / 21;
-  p = p * u2 - 1.0 / 19;
-  p = p * u2 + 1.0 / 17;
-  p = p * u2 - 1.0 / 15;
-  p = p * u2 + 1.0 / 13;
-  p = p * u2 - 1.0 / 11;
-  p = p * u2 + 1.0 / 9;
-  p = p * u2 - 1.0 / 7;
-  p = p * u2 + 1.0 / 5;
-  p = p * u2 - 1.0 / 3;
-  p = p * u2 + 1.0;
-  const double base = 2 * u * p;
-  const double r0 = base + big * (kPi / 4);
-  const double r1 = r0 + static_cast<double>(ay > ax) * (kPi / 2 - 2 * r0);
-  const double r2 = r1 + static_cast<double>(x < 0) * (kPi - 2 * r1);
-  return r2 * (1 - 2 * static_cast<double>(y < 0));
+  if (cancelled.load()) throw Error("cancelled");
+  if (progress && !progress(1.0)) throw Error("cancelled");
 }
 
 // Edge integral of 1/r along a segment: ln((R+ + s+) / (R- + s-)), evaluated in the form without
@@ -91,7 +68,7 @@ struct FaceFrame {
   int edge[3];               // unique-edge index of edge (k, k+1)
 };
 
-// Structure-of-arrays copy of the face frames, so the per-point face loop vectorises.
+// Structure-of-arrays copy of the face frames (contiguous per-face streams for the per-point loop).
 struct FaceArrays {
   size_t count = 0;
   std::vector<double> v[9];     // corner k coordinate c at v[3k + c]
@@ -100,29 +77,31 @@ struct FaceArrays {
   std::vector<double> g[9];     // hat gradient of corner k, coordinate c at g[3k + c]
   std::vector<double> c[3];     // centroid
   std::vector<int> edge[3];     // unique edge of edge k
+  std::vector<int> corner[3];   // cage vertex of corner k
 };
 
 // Per-thread scratch of the 3D kernel.
 struct GreenScratch {
-  std::vector<double> L, psi, phi[3];
+  std::vector<double> R, L, psi, phi[3];
 };
 
 // One point: fills out[0, nv) with phi and out[nv, nv + nt) with psi (see green_coordinates_3d).
-// sqrt never sees a negative argument here and no division traps, so errno / trap semantics are
-// dropped for this function only: that lets the face loop vectorise.
-__attribute__((optimize("no-math-errno", "no-trapping-math"))) void green_point_3d(const Eigen::Vector3d& eta, const FaceArrays& F, const Eigen::MatrixXi& CT,
+void green_point_3d(const Eigen::Vector3d& eta, const FaceArrays& F, const Eigen::MatrixXi& CT,
                     const std::vector<std::pair<int, int>>& edges, const Eigen::MatrixXd& edge_dir,
                     const Eigen::VectorXd& edge_len, const Eigen::MatrixXd& CV, GreenScratch& S, double* out,
                     Eigen::Index nv) {
   const double inv4pi = 1.0 / (4 * kPi);
   const size_t nt = F.count;
+  // Distances to the cage vertices once per point (shared by the edges and faces that use them).
+  S.R.resize(static_cast<size_t>(nv));
+  for (Eigen::Index k = 0; k < nv; ++k)
+    S.R[static_cast<size_t>(k)] = (CV.row(k).transpose() - eta).norm();
   S.L.resize(edges.size());
   for (size_t e = 0; e < edges.size(); ++e) {
     const Eigen::Index a = edges[e].first, b = edges[e].second;
     const double len = edge_len(static_cast<Eigen::Index>(e));
     const double ax = CV(a, 0) - eta.x(), ay = CV(a, 1) - eta.y(), az = CV(a, 2) - eta.z();
-    const double bx = CV(b, 0) - eta.x(), by = CV(b, 1) - eta.y(), bz = CV(b, 2) - eta.z();
-    const double Ra = std::sqrt(ax * ax + ay * ay + az * az), Rb = std::sqrt(bx * bx + by * by + bz * bz);
+    const double Ra = S.R[static_cast<size_t>(a)], Rb = S.R[static_cast<size_t>(b)];
     const Eigen::Index ei = static_cast<Eigen::Index>(e);
     const double s_minus = ax * edge_dir(ei, 0) + ay * edge_dir(ei, 1) + az * edge_dir(ei, 2);
     const double R0sq = Ra * Ra - s_minus * s_minus;  // squared distance to the edge's line
@@ -131,21 +110,20 @@ __attribute__((optimize("no-math-errno", "no-trapping-math"))) void green_point_
   S.psi.resize(nt);
   for (auto& p : S.phi) p.resize(nt);
   const double* L = S.L.data();
+  const double* R = S.R.data();
   const double px = eta.x(), py = eta.y(), pz = eta.z();
   for (size_t j = 0; j < nt; ++j) {
     const double d0x = F.v[0][j] - px, d0y = F.v[1][j] - py, d0z = F.v[2][j] - pz;
     const double d1x = F.v[3][j] - px, d1y = F.v[4][j] - py, d1z = F.v[5][j] - pz;
     const double d2x = F.v[6][j] - px, d2y = F.v[7][j] - py, d2z = F.v[8][j] - pz;
-    const double R0 = std::sqrt(d0x * d0x + d0y * d0y + d0z * d0z);
-    const double R1 = std::sqrt(d1x * d1x + d1y * d1y + d1z * d1z);
-    const double R2 = std::sqrt(d2x * d2x + d2y * d2y + d2z * d2z);
+    const double R0 = R[F.corner[0][j]], R1 = R[F.corner[1][j]], R2 = R[F.corner[2][j]];
     const double h = -(d0x * F.n[0][j] + d0y * F.n[1][j] + d0z * F.n[2][j]);
     const double cx = d1y * d2z - d1z * d2y, cy = d1z * d2x - d1x * d2z, cz = d1x * d2y - d1y * d2x;
     const double triple = d0x * cx + d0y * cy + d0z * cz;
     const double d01 = d0x * d1x + d0y * d1y + d0z * d1z, d02 = d0x * d2x + d0y * d2y + d0z * d2z,
                  d12 = d1x * d2x + d1y * d2y + d1z * d2z;
     const double denom = R0 * R1 * R2 + d01 * R2 + d02 * R1 + d12 * R0;
-    const double omega = 2 * fast_atan2(triple, denom);
+    const double omega = 2 * std::atan2(triple, denom);
     const double L0 = L[F.edge[0][j]], L1 = L[F.edge[1][j]], L2 = L[F.edge[2][j]];
     const double t_sum = (d0x * F.m[0][j] + d0y * F.m[1][j] + d0z * F.m[2][j]) * L0 +
                          (d1x * F.m[3][j] + d1y * F.m[4][j] + d1z * F.m[5][j]) * L1 +
@@ -173,7 +151,8 @@ __attribute__((optimize("no-math-errno", "no-trapping-math"))) void green_point_
 }  // namespace
 
 Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
-                                     int* outside_count, bool extend_exterior, int threads) {
+                                     int* outside_count, bool extend_exterior, int threads,
+                                     const std::function<bool(double)>& progress) {
   // Closed forms per triangle t (corners v_k counter-clockwise from outside, unit normal n), for eta with
   // d_k = v_k - eta, R_k = |d_k|, signed height h = (eta - v_0) . n (negative inside):
   //   L_e   = int_e 1/r ds = ln((R+ + s+) / (R- + s-))          (per edge, shared by its two faces)
@@ -221,6 +200,7 @@ Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::Matr
   for (auto& a : FA.g) a.resize(FA.count);
   for (auto& a : FA.c) a.resize(FA.count);
   for (auto& a : FA.edge) a.resize(FA.count);
+  for (auto& a : FA.corner) a.resize(FA.count);
   for (size_t j = 0; j < FA.count; ++j) {
     const FaceFrame& f = faces[j];
     for (int k = 0; k < 3; ++k) {
@@ -232,11 +212,12 @@ Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::Matr
       FA.n[k][j] = f.n(k);
       FA.c[k][j] = f.centroid(k);
       FA.edge[k][j] = f.edge[k];
+      FA.corner[k][j] = CT(static_cast<Eigen::Index>(j), k);
     }
   }
   Eigen::MatrixXd W(P.rows(), nv + nt);
   std::atomic<int> outside{0};
-  parallel_chunks(P.rows(), threads, [&](Eigen::Index r) {
+  parallel_chunks(P.rows(), threads, progress, [&](Eigen::Index r) {
     thread_local GreenScratch scratch;
     thread_local Eigen::VectorXd row_buffer;
     const Eigen::Vector3d eta = P.row(r).transpose();
@@ -283,12 +264,12 @@ Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::Matr
 }
 
 Eigen::MatrixXd green_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cage, int* outside_count,
-                                     bool extend_exterior, int threads) {
+                                     bool extend_exterior, int threads, const std::function<bool(double)>& progress) {
   const Eigen::Index nv = cage.P.rows(), ne = static_cast<Eigen::Index>(cage.loop.size());
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(P.rows(), nv + ne);
   std::atomic<int> outside{0};
   auto vert = [&](Eigen::Index j) { return Eigen::Vector2d(cage.P.row(cage.loop[static_cast<size_t>(j % ne)])); };
-  parallel_chunks(P.rows(), threads, [&](Eigen::Index r) {
+  parallel_chunks(P.rows(), threads, progress, [&](Eigen::Index r) {
     const Eigen::Vector2d eta(P(r, 0), P(r, 1));
     auto row = W.row(r);
     for (Eigen::Index j = 0; j < ne; ++j) {

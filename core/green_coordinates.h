@@ -11,6 +11,7 @@
 // phi_k += alpha_k, psi_t += alpha_n, with eta = sum_k alpha_k v_k + alpha_n n_t (exact for similarities).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <functional>
 
 #include "core/cage_2d.h"
 
@@ -18,14 +19,17 @@ namespace cw {
 
 // P: #P x 3 points; CV: #C x 3 cage vertices; CT: #T x 3 outward triangles.
 // Returns #P x (#C + #T): columns [0,#C) = phi, [#C, #C+#T) = psi. outside_count: points outside.
-// threads: 0 = all hardware threads.
+// threads: 0 = all hardware threads. progress: called from the calling thread with values in [0,1];
+// returning false throws cw::Error("cancelled").
 Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
-                                     int* outside_count = nullptr, bool extend_exterior = true, int threads = 0);
+                                     int* outside_count = nullptr, bool extend_exterior = true, int threads = 0,
+                                     const std::function<bool(double)>& progress = {});
 
 // P: #P x 2 (or x 3, z ignored); edges are (loop[j], loop[j+1]) of the counter-clockwise cage.
 // Returns #P x (#cage.P + #loop): [phi | psi].
 Eigen::MatrixXd green_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cage, int* outside_count = nullptr,
-                                     bool extend_exterior = true, int threads = 0);
+                                     bool extend_exterior = true, int threads = 0,
+                                     const std::function<bool(double)>& progress = {});
 
 // Control rows for the face terms: #T x 3, row j = s_j * n_j' (posed unit outward normal times stretch).
 Eigen::MatrixXd green_face_controls_3d(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& CT,

@@ -18,6 +18,8 @@
 
 #include "core/barycentric_coordinates.h"
 #include "core/error.h"
+#include "core/mean_value_coordinates.h"
+#include "core/mean_value_coordinates_2d.h"
 #include "core/resources.h"
 #include "core/winding_number.h"
 
@@ -362,6 +364,21 @@ int thread_count(int requested) {
   return requested > 0 ? requested : static_cast<int>(hw ? hw : 1);
 }
 
+// Mean value coordinates of points Q (#Q x 3) w.r.t. the cage (3D: Ju et al. 2005; 2D: Floater 2003).
+Eigen::MatrixXd cage_mean_value_coordinates(const CageBoundary& cage, const Eigen::MatrixXd& Q, int threads) {
+  if (Q.rows() == 0) return Eigen::MatrixXd(0, cage.X.rows());
+  if (cage.dim == 3) return mean_value_coordinates(cage.X, cage.E, Q, threads);
+  const Eigen::Index n = static_cast<Eigen::Index>(cage.loop.size());
+  Eigen::MatrixXd poly(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) poly.row(i) = cage.X.row(cage.loop[static_cast<size_t>(i)]).head(2);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(Q.rows(), cage.X.rows());
+  for (Eigen::Index r = 0; r < Q.rows(); ++r) {
+    const Eigen::VectorXd l = mean_value_coordinates_2d(Eigen::Vector2d(Q(r, 0), Q(r, 1)), poly);
+    for (Eigen::Index i = 0; i < n; ++i) M(r, cage.loop[static_cast<size_t>(i)]) += l(i);
+  }
+  return M;
+}
+
 Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundary& cage, const BindOptions& options,
                                      const ProgressFn& progress, int* outside_count) {
   const int dim = cage.dim;
@@ -498,23 +515,40 @@ Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundar
       ++interior;
     }
 
-  // Boundary values: hat functions at the closest cage point of each boundary node.
+  // Boundary values: the cage's mean value coordinates at each boundary node. On the cage they are its
+  // piecewise-linear hat functions (the Dirichlet data of the paper), and because they reproduce
+  // linear functions exactly, so does the discrete solution (the grid Laplacian is exact on linear
+  // functions): an unposed cage leaves the mesh in place. Negative values (possible near concave
+  // parts of the cage) are clamped to 0 and the node's values renormalised, keeping HC >= 0.
   struct BoundaryValue {
     Eigen::Index node;
     double weight;
   };
   std::vector<std::vector<BoundaryValue>> boundary_of_vertex(static_cast<size_t>(nc));
-  for (int z = 0; z < fine.n[2]; ++z)
-    for (int y = 0; y < fine.n[1]; ++y)
-      for (int x = 0; x < fine.n[0]; ++x) {
-        const Eigen::Index i = fine.index(x, y, z);
-        if (label[static_cast<size_t>(i)] != kBoundary) continue;
-        const int e = near_elem[static_cast<size_t>(i)];
-        double w[3];
-        closest_on_element(cage, e, node_pos(x, y, z), w);
-        for (int k = 0; k < dim; ++k)
-          if (w[k] > 0) boundary_of_vertex[static_cast<size_t>(cage.E(e, k))].push_back({i, w[k]});
-      }
+  {
+    std::vector<Eigen::Index> nodes;
+    for (int z = 0; z < fine.n[2]; ++z)
+      for (int y = 0; y < fine.n[1]; ++y)
+        for (int x = 0; x < fine.n[0]; ++x)
+          if (label[static_cast<size_t>(fine.index(x, y, z))] == kBoundary) nodes.push_back(fine.index(x, y, z));
+    Eigen::MatrixXd Q(static_cast<Eigen::Index>(nodes.size()), 3);
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      Eigen::Index rem = nodes[k];
+      const int z = static_cast<int>(rem / fine.stride[2]);
+      rem -= z * fine.stride[2];
+      const int y = static_cast<int>(rem / fine.stride[1]);
+      const int x = static_cast<int>(rem - y * fine.stride[1]);
+      Q.row(static_cast<Eigen::Index>(k)) = node_pos(x, y, z).transpose();
+    }
+    const Eigen::MatrixXd M = cage_mean_value_coordinates(cage, Q, options.threads);
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      const auto row = M.row(static_cast<Eigen::Index>(k));
+      const double positive = row.cwiseMax(0.0).sum();
+      if (!(positive > 0)) continue;
+      for (Eigen::Index i = 0; i < nc; ++i)
+        if (row(i) > 0) boundary_of_vertex[static_cast<size_t>(i)].push_back({nodes[k], row(i) / positive});
+    }
+  }
 
   // ---- multigrid hierarchy: coarse node I is an unknown when fine node 2I is ----
   Multigrid mg;
@@ -601,6 +635,7 @@ Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundar
   }
   // Inside/outside for the points near or beyond the cage surface.
   int outside = 0;
+  std::vector<char> is_outside(static_cast<size_t>(np), 0);
   if (!near_surface.empty()) {
     Eigen::VectorXd wn(static_cast<Eigen::Index>(near_surface.size()));
     if (dim == 3) {
@@ -617,6 +652,7 @@ Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundar
       if (wn(static_cast<Eigen::Index>(k)) >= 0.5) continue;
       ++outside;
       const Eigen::Index p = near_surface[k];
+      is_outside[static_cast<size_t>(p)] = 1;
       const Eigen::Vector3d q(P(p, 0), P(p, 1), dim == 3 ? P(p, 2) : 0.0);
       double best = std::numeric_limits<double>::infinity(), w[3];
       for (Eigen::Index e = 0; e < cage.E.rows(); ++e) {
@@ -679,13 +715,26 @@ Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundar
     for (auto& t : pool) t.join();
   }
   if (cancelled.load()) throw Error("cancelled");
+  if (progress && !progress(1.0)) throw Error("cancelled");  // other threads may have solved the last columns
 
-  // ---- blend with the exact boundary values near / outside the cage, normalise rows ----
-  for (Eigen::Index p = 0; p < np; ++p) {
+  // ---- near the cage blend towards its mean value coordinates (exact boundary values, linear
+  // precision); outside, the closest cage point's hat functions; normalise rows ----
+  std::vector<Eigen::Index> blended;
+  for (Eigen::Index p = 0; p < np; ++p)
+    if (blend(p) > 0 && !is_outside[static_cast<size_t>(p)]) blended.push_back(p);
+  Eigen::MatrixXd Qb(static_cast<Eigen::Index>(blended.size()), 3);
+  for (size_t k = 0; k < blended.size(); ++k)
+    Qb.row(static_cast<Eigen::Index>(k)) << P(blended[k], 0), P(blended[k], 1), dim == 3 ? P(blended[k], 2) : 0.0;
+  const Eigen::MatrixXd Mb = cage_mean_value_coordinates(cage, Qb, options.threads);
+  for (size_t k = 0; k < blended.size(); ++k) {
+    const Eigen::Index p = blended[k];
     const double lambda = blend(p);
-    if (lambda > 0) {
-      G.row(p) *= 1 - lambda;
-      for (const auto& [vertex, w] : boundary_value[static_cast<size_t>(p)]) G(p, vertex) += lambda * w;
+    G.row(p) = (1 - lambda) * G.row(p) + lambda * Mb.row(static_cast<Eigen::Index>(k)).cwiseMax(0.0);
+  }
+  for (Eigen::Index p = 0; p < np; ++p) {
+    if (is_outside[static_cast<size_t>(p)]) {
+      G.row(p).setZero();
+      for (const auto& [vertex, w] : boundary_value[static_cast<size_t>(p)]) G(p, vertex) += w;
     }
     const double sum = G.row(p).sum();
     if (sum > 1e-12) G.row(p) /= sum;

@@ -4,16 +4,17 @@
 // The cage's bounding box (padded by 2 cells) is sampled on a regular grid with `grid` cells along its
 // longest axis. Grid nodes within half a cell of the cage boundary are boundary nodes (a watertight
 // layer: every grid edge crossing the cage has a boundary end), exterior nodes are flood-filled from the
-// box corner, the rest are interior. For every cage vertex i, the boundary nodes take the piecewise-
-// linear hat function of i at their closest cage point (3D: barycentric on the nearest triangle; 2D:
-// linear along the nearest edge), and Laplace's equation is solved on the interior nodes (7/5-point
-// stencil). All #C right-hand sides share one operator: each is solved by conjugate gradients
-// preconditioned with a geometric multigrid V-cycle (red-black Gauss-Seidel), columns in parallel.
-// Mesh vertices read the grid by (bi/tri)linear interpolation over the non-exterior cell corners.
-// Within one cell of the cage the grid value is blended linearly (in distance) with the exact boundary
-// value, so the coordinates interpolate the cage's piecewise-linear function on the cage itself
-// (Lagrange property at cage vertices). Vertices OUTSIDE the cage (winding number < 1/2) get the
-// boundary value of their closest cage point (clamped to the cage surface) and are counted.
+// box corner, the rest are interior. Boundary nodes take the cage's mean value coordinates (on the cage
+// these are the piecewise-linear hat functions of the paper's Dirichlet data; off it they keep exact
+// linear precision, so an unposed cage leaves the mesh in place; negatives near concave parts are
+// clamped and renormalised), and Laplace's equation is solved on the interior nodes (7/5-point
+// stencil) for every cage vertex. All #C right-hand sides share one operator: each is solved by
+// conjugate gradients preconditioned with a geometric multigrid V-cycle (red-black Gauss-Seidel),
+// columns in parallel. Mesh vertices read the grid by (bi/tri)linear interpolation over the
+// non-exterior cell corners. Within one cell of the cage the result is blended linearly (in distance)
+// towards the mean value coordinates of the vertex itself, so the coordinates interpolate on the cage
+// (Lagrange property at cage vertices, linear on faces). Vertices OUTSIDE the cage (winding number
+// < 1/2) get the hat functions of their closest cage point (clamped to the cage surface) and are counted.
 // Rows are normalised to sum 1 (the discrete solution has partition of unity up to solver tolerance).
 // With options.cache_dir set, results are cached in cache_dir/hc_<fnv1a64>.bin keyed by the mesh
 // points, cage and grid (validated on load, written atomically).

@@ -310,7 +310,7 @@ __attribute__((always_inline)) inline F load(const float* p) {
   return v;
 }
 template <class F>
-__attribute__((always_inline)) inline void store(float* p, F v) {
+__attribute__((always_inline)) inline void store(float* p, const F& v) {
   std::memcpy(p, &v, sizeof v);
 }
 
@@ -318,7 +318,7 @@ __attribute__((always_inline)) inline void store(float* p, F v) {
 // (~23 bits, i.e. float rounding) -- several times cheaper than a division or sqrt. These builtins are
 // only expanded inside the SSE / AVX2 functions the kernel is always inlined into.
 template <class F>
-__attribute__((always_inline)) inline F vrcp(F x) {
+__attribute__((always_inline)) inline F vrcp(const F& x) {
   F r;
   if constexpr (sizeof(F) == 32)
     r = __builtin_ia32_rcpps256(x);
@@ -328,8 +328,8 @@ __attribute__((always_inline)) inline F vrcp(F x) {
 }
 // 1/sqrt(x) for x >= 0; x below 1e-30 is treated as 1e-30 (finite result).
 template <class F>
-__attribute__((always_inline)) inline F vrsqrt(F x) {
-  x = x > 1e-30f ? x : 1e-30f;
+__attribute__((always_inline)) inline F vrsqrt(const F& x_in) {
+  const F x = x_in > 1e-30f ? x_in : 1e-30f;
   F y;
   if constexpr (sizeof(F) == 32)
     y = __builtin_ia32_rsqrtps256(x);
@@ -341,7 +341,7 @@ __attribute__((always_inline)) inline F vrsqrt(F x) {
 // atan2(y, x) for y >= 0, result in [0, pi]: octant reduction to |t| <= tan(pi/8), then an odd
 // polynomial fitted for this range (max error 5e-9).
 template <class F, class I>
-__attribute__((always_inline)) inline F vatan2_nonneg(F y, F x) {
+__attribute__((always_inline)) inline F vatan2_nonneg(const F& y, const F& x) {
   const F ax = x < 0 ? -x : x;
   const I y_small = y < ax;
   const F num = y_small ? y : ax;

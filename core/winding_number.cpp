@@ -33,7 +33,7 @@ struct DoubleLanes {
 };
 
 template <class F>
-__attribute__((always_inline)) inline F vsqrt(F x) {
+__attribute__((always_inline)) inline F vsqrt(const F& x) {
   if constexpr (sizeof(F) == 32)
     return __builtin_ia32_sqrtpd256(x);
   else
@@ -43,7 +43,7 @@ __attribute__((always_inline)) inline F vsqrt(F x) {
 // atan2(y, x) for y >= 0 in [0, pi]: octant reduction to |t| <= tan(pi/8) and a degree-17 odd
 // polynomial fitted on that range (max error 2.5e-16).
 template <class F, class I>
-__attribute__((always_inline)) inline F vatan2_nonneg(F y, F x) {
+__attribute__((always_inline)) inline F vatan2_nonneg(const F& y, const F& x) {
   const F ax = x < 0 ? -x : x;
   const I y_small = y < ax;
   const F num = y_small ? y : ax;
@@ -66,21 +66,23 @@ __attribute__((always_inline)) inline F vatan2_nonneg(F y, F x) {
   return x < 0 ? kPi - r : r;
 }
 
+template <class F>
+__attribute__((always_inline)) inline F load_lanes(const Corners& k, int array, int t) {
+  F v;
+  std::memcpy(&v, &k.c[array][t], sizeof v);
+  return v;
+}
+
 // Sum over triangles of the signed solid angle seen from p (Van Oosterom-Strackee), L lanes.
 template <int L>
 __attribute__((always_inline)) inline double solid_angle_sum(const Corners& k, double px, double py, double pz) {
   typedef typename DoubleLanes<L>::F F;
   typedef typename DoubleLanes<L>::I I;
   F total = {};
-  auto ld = [&](int a, int t) {
-    F v;
-    std::memcpy(&v, &k.c[a][t], sizeof v);
-    return v;
-  };
   for (int t = 0; t < k.padded; t += L) {
-    const F ax = ld(0, t) - px, ay = ld(1, t) - py, az = ld(2, t) - pz;
-    const F bx = ld(3, t) - px, by = ld(4, t) - py, bz = ld(5, t) - pz;
-    const F cx = ld(6, t) - px, cy = ld(7, t) - py, cz = ld(8, t) - pz;
+    const F ax = load_lanes<F>(k, 0, t) - px, ay = load_lanes<F>(k, 1, t) - py, az = load_lanes<F>(k, 2, t) - pz;
+    const F bx = load_lanes<F>(k, 3, t) - px, by = load_lanes<F>(k, 4, t) - py, bz = load_lanes<F>(k, 5, t) - pz;
+    const F cx = load_lanes<F>(k, 6, t) - px, cy = load_lanes<F>(k, 7, t) - py, cz = load_lanes<F>(k, 8, t) - pz;
     const F la = vsqrt(ax * ax + ay * ay + az * az);
     const F lb = vsqrt(bx * bx + by * by + bz * bz);
     const F lc = vsqrt(cx * cx + cy * cy + cz * cz);

@@ -104,6 +104,7 @@ class Renderer {
   // ---- drawing ---------------------------------------------------------------------------------
   // Runs the GPU deformation if controls/weights changed, then clears and draws everything into the
   // currently bound framebuffer (0 = the window), viewport (0, 0, width, height) in pixels.
+  // Leaves program 0, vertex array 0, blending off and depth test on (ImGui sets its own state).
   void draw(const Camera& camera, int width, int height);
   // Draws into an internal framebuffer object (colour + depth, 4x MSAA resolved; fixed so output
   // is deterministic) and reads the pixels back. Leaves framebuffer 0 bound afterwards.

@@ -50,8 +50,7 @@ static std::string out_dir() {
 
 // Runs the validator on the files; returns its output, sets ok when every file has 0 errors.
 static std::string validate(const std::vector<std::string>& files, bool& ok) {
-  std::string cmd = "node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf_anim.js' '" +
-                    std::string(CAGEWARP_SOURCE_DIR) + "/build/node'";
+  std::string cmd = "node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js'";
   for (const auto& f : files) cmd += " '" + f + "'";
   cmd += " 2>&1";
   std::string output;

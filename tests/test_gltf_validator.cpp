@@ -1,5 +1,5 @@
 // Every glTF/GLB cagewarp writes must pass the Khronos glTF-Validator with 0 errors.
-// The validator (npm gltf-validator) lives in build/node, installed by scripts/install-deps.sh; when
+// The validator (npm gltf-validator) lives in build/node, installed by .ci/install-deps.sh; when
 // node or the validator is missing these tests FAIL (they never skip) and say how to install it.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -44,13 +44,13 @@ std::string quoted(const std::string& s) { return "'" + s + "'"; }
 bool validator_available() {
   const CommandResult node = run("node --version");
   if (node.status != 0) {
-    ADD_FAILURE() << "node is not installed (run scripts/install-deps.sh): " << node.output;
+    ADD_FAILURE() << "node is not installed (run .ci/install-deps.sh): " << node.output;
     return false;
   }
   const fs::path package = kSource / "build" / "node" / "node_modules" / "gltf-validator" / "package.json";
   if (!fs::exists(package)) {
     ADD_FAILURE() << "the Khronos glTF validator is missing at " << package
-                  << " (run scripts/install-deps.sh to install it)";
+                  << " (run .ci/install-deps.sh to install it)";
     return false;
   }
   return true;

@@ -287,3 +287,20 @@ TEST(GreenBadInput, ZeroAreaFaceAndSelfIntersectingPolygonAreRejected) {
     EXPECT_NE(std::string(e.what()).find("intersect"), std::string::npos) << e.what();
   }
 }
+
+TEST(Green3D, ProgressReachesOneAndCancellationThrows) {
+  const Mesh cube = cube_cage();
+  Eigen::MatrixXd P = Eigen::MatrixXd::Constant(500, 3, 0.5);
+  for (Eigen::Index i = 0; i < P.rows(); ++i) P(i, 0) = 0.1 + 0.8 * static_cast<double>(i) / P.rows();
+  std::vector<double> seen;
+  bind_cage(P, cube, CoordMethod::Green, {}, [&](double p) { return seen.push_back(p), true; });
+  ASSERT_FALSE(seen.empty());
+  EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+  EXPECT_DOUBLE_EQ(seen.back(), 1.0);
+  try {
+    bind_cage(P, cube, CoordMethod::Green, {}, [](double) { return false; });
+    FAIL() << "expected cancellation";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cancelled"), std::string::npos);
+  }
+}

@@ -112,8 +112,8 @@ TEST(Harmonic2D, SquareCageGivesTheBilinearHats) {
   EXPECT_LT(worst, coarse_error);  // refining the grid converges
 }
 
-TEST(Harmonic3D, CubeCageReproducesLinearFunctionsAndConverges) {
-  // x, y, z are harmonic and equal their piecewise-linear boundary data, so W * V -> P as h -> 0.
+TEST(Harmonic3D, CubeCageReproducesLinearFunctions) {
+  // x, y, z are harmonic and equal their piecewise-linear boundary data, so W * V = P.
   // (The trilinear hats are NOT the 3D limit here: the cage's triangulated faces carry data that is
   // linear per triangle, not bilinear per quad.)
   const Eigen::MatrixXd P = random_points(100, {0.05, 0.05, 0.05}, {0.95, 0.95, 0.95}, 2);
@@ -130,8 +130,10 @@ TEST(Harmonic3D, CubeCageReproducesLinearFunctionsAndConverges) {
     }
     error[g] = (W * cube.V - P).rowwise().norm().maxCoeff();
   }
-  EXPECT_LT(error[1], 1.0 / 24);
-  EXPECT_LT(error[1], 0.75 * error[0]);
+  // Boundary data = the cage's MVC (linear precision) and the grid Laplacian is exact on linear
+  // functions, so the reproduction is exact up to the solver tolerance on this convex cage.
+  EXPECT_LT(error[0], 1e-7);
+  EXPECT_LT(error[1], 1e-7);
   // Symmetry: the centre of the cube weighs opposite corners of the same diagonal pair alike.
   Eigen::MatrixXd centre(1, 3);
   centre << 0.5, 0.5, 0.5;

@@ -271,6 +271,26 @@ TEST(RenderContext, TooNewVersionRequestIsAClearError) {
   }
 }
 
+TEST(RenderContext, EachEglPlatformIsReachableOrAClearError) {
+  // Mesa offers both (llvmpipe as a software device); NVIDIA offers the device platform.
+  int created = 0;
+  for (const std::string platform : {"surfaceless", "device"}) {
+    ::setenv("CAGEWARP_EGL_PLATFORM", platform.c_str(), 1);
+    try {
+      cw::OffscreenContext context;
+      EXPECT_EQ(context.platform_name().rfind(platform, 0), 0u) << context.platform_name();
+      cw::Renderer r;  // the whole pipeline compiles on this platform
+      r.set_mesh(uv_sphere(4, 6, 1.0));
+      EXPECT_EQ(r.read_back_deformed_positions().rows(), r.num_vertices());
+      ++created;
+    } catch (const cw::Error& e) {
+      EXPECT_NE(std::string(e.what()).find("EGL"), std::string::npos) << e.what();
+    }
+  }
+  ::unsetenv("CAGEWARP_EGL_PLATFORM");
+  EXPECT_GE(created, 1);
+}
+
 TEST(RenderContext, UnknownPlatformOverrideIsAClearError) {
   ::setenv("CAGEWARP_EGL_PLATFORM", "bogus", 1);
   EXPECT_THROW(cw::OffscreenContext context, cw::Error);
