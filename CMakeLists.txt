@@ -14,6 +14,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 option(CAGEWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CAGEWARP_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 if(CAGEWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -57,7 +58,7 @@ endif()
 # The editor's document logic (edit commands + undo history, script parser, background binder)
 # has no GL or ImGui, so it is a library the tests link directly.
 set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURCE_DIR}/app/script.cpp
-                         ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp)
+                         ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp ${CMAKE_SOURCE_DIR}/app/editor_deformers.cpp)
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
 target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
@@ -103,7 +104,10 @@ if(TARGET make_assets AND TARGET test_assets)
 endif()
 
 # ---- benchmarks (not tests): one executable per tests/bench/bench_*.cpp ----
-file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/bench_*.cpp)
+set(BENCH_SOURCES "")
+if(CAGEWARP_BENCHMARKS)
+  file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/bench/bench_*.cpp)
+endif()
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

@@ -193,10 +193,11 @@ int deform(const DeformArgs& a) {
     summary = line;
   } else {
     Mesh cage = load_mesh(a.cage);
-    // A single planar polygon (or a triangle for bary) is a 2D cage: bind_cage validates those itself
-    // (simple polygon, non-zero area); everything else must be a closed, oriented 3D cage.
-    const bool cage_2d = cage.F.size() == 1 && (is_planar_cage(cage) || (method == CoordMethod::Barycentric &&
-                                                                          cage.F[0].size() == 3));
+    // A single planar polygon with the mesh in its plane (or a triangle for bary) is a 2D cage:
+    // bind_cage validates those itself (simple polygon, non-zero area). Everything else, a planar
+    // polygon around a 3D mesh included, must be a closed, oriented 3D cage.
+    const bool cage_2d = cage.F.size() == 1 && (is_planar_setup(mesh.V, cage) ||
+                                                (method == CoordMethod::Barycentric && cage.F[0].size() == 3));
     const Eigen::Index cage_vertices = cage.V.rows();
     // glTF splits vertices at seams; weld them so the cage is closed (the pose is mapped the same way).
     const std::vector<int> kept = cage.gltf ? weld_coincident_vertices(cage) : std::vector<int>{};

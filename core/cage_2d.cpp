@@ -44,6 +44,13 @@ bool is_planar_cage(const Mesh& cage) {
   return cage.V.col(2).maxCoeff() - cage.V.col(2).minCoeff() <= tol;
 }
 
+bool is_planar_setup(const Eigen::MatrixXd& V, const Mesh& cage) {
+  if (!is_planar_cage(cage) || V.rows() == 0 || V.cols() != 3) return false;
+  const double tol = 1e-9 * std::max(std::max(bbox_diagonal(cage.V), bbox_diagonal(V)), 1e-300);
+  const double z = cage.V(0, 2);
+  return (V.col(2).array() - z).abs().maxCoeff() <= tol;
+}
+
 double polygon_signed_area2(const Eigen::MatrixXd& P, const std::vector<int>& loop) {
   double a = 0;
   const size_t n = loop.size();

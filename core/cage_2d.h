@@ -22,6 +22,10 @@ struct Cage2D {
 // tolerance 1e-9 of the bounding-box diagonal).
 bool is_planar_cage(const Mesh& cage);
 
+// True when `cage` is planar and every point of V lies in its plane (same tolerance): a 2D set-up.
+// A planar polygon around a 3D mesh is not a 2D cage but an open 3D one.
+bool is_planar_setup(const Eigen::MatrixXd& V, const Mesh& cage);
+
 // Validates and orients; throws cw::Error(cage.path, ...) naming the problem (e.g. "2D cage edges 2 and
 // 5 intersect", "2D cage has zero area").
 Cage2D make_cage_2d(const Mesh& cage);

@@ -231,6 +231,9 @@ TEST_F(CliDeform, BadInputsFailWithOneLineNamingTheFile) {
   open_cage = open_cage.substr(0, open_cage.rfind("f 4 1 5 8"));
   write("open.obj", open_cage);
   expect_failure("mesh.obj --cage open.obj" + ok_pose, "open.obj: cage is not closed: edge (");
+  // A single planar polygon is a 2D cage only for a flat mesh; around this 3D mesh it is an open cage.
+  write("flat.obj", "v -1 -1 0.5\nv 2 -1 0.5\nv 2 2 0.5\nv -1 2 0.5\nf 1 2 3 4\n");
+  expect_failure("mesh.obj --cage flat.obj --pose flat.obj", "flat.obj: cage is not closed");
   write("fin.obj", std::string(kCage) + "v 0 -2 -2\nf 2 1 9\n");
   expect_failure("mesh.obj --cage fin.obj --pose fin.obj", "fin.obj: cage is not edge-manifold");
   write("degenerate.obj", std::string(kCage) + "f 1 2 2\n");
