@@ -6,33 +6,23 @@
 //   skin export:  a skeleton-only animation is written as a glTF skin with joint rotation channels.
 // Every problem is one cw::Error naming the scene file and the JSON location; the output is written
 // atomically after everything has been computed.
-#include <nlohmann/json.hpp>
-
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <functional>
-#include <optional>
-#include <sstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "app/commands.h"
-#include "core/animated_ffd.h"
 #include "core/error.h"
-#include "core/ffd_lattice.h"
-#include "core/global_deformations.h"
 #include "core/gltf_animation_export.h"
-#include "core/linear_blend_skinning.h"
-#include "core/mesh_io.h"
 #include "core/resources.h"
 #include "core/scene.h"
+#include "core/scene_animation.h"
 #include "core/timeline.h"
 
 namespace cw::app {
 namespace {
-
-using json = nlohmann::json;
-namespace fs = std::filesystem;
 
 const char* const kUsage =
     "usage: cagewarp export-anim SCENE.json -o OUT.glb [--fps N] [--frames A:B] [--step] [--quiet]\n"
@@ -49,403 +39,6 @@ const char* const kUsage =
     "  --quiet           no summary on stderr\n"
     "  -h, --help        show this help\n";
 
-// Reads the animation JSON with every error naming the scene file and the JSON path.
-struct Reader {
-  std::string file;
-  fs::path dir;
-
-  [[noreturn]] void fail(const std::string& where, const std::string& problem) const {
-    throw Error(file, where + ": " + problem);
-  }
-  double number(const json& j, const std::string& where) const {
-    if (!j.is_number()) fail(where, "expected a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(where, "must be finite");
-    return v;
-  }
-  int integer(const json& j, const std::string& where, int lo, int hi) const {
-    const double v = number(j, where);
-    if (v != std::floor(v) || v < lo || v > hi)
-      fail(where, "expected a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
-    return static_cast<int>(v);
-  }
-  Eigen::Vector3d vec3(const json& j, const std::string& where) const {
-    if (!j.is_array() || j.size() != 3) fail(where, "expected [x, y, z]");
-    return {number(j[0], where + "[0]"), number(j[1], where + "[1]"), number(j[2], where + "[2]")};
-  }
-  Eigen::MatrixXd points(const json& j, const std::string& where) const {
-    if (!j.is_array() || j.empty()) fail(where, "expected a list of [x, y, z] points");
-    Eigen::MatrixXd P(static_cast<Eigen::Index>(j.size()), 3);
-    for (size_t i = 0; i < j.size(); ++i)
-      P.row(static_cast<Eigen::Index>(i)) = vec3(j[i], where + "[" + std::to_string(i) + "]").transpose();
-    return P;
-  }
-  std::string resolve(const json& j, const std::string& where) const {
-    if (!j.is_string()) fail(where, "expected a file name");
-    fs::path p(j.get<std::string>());
-    return (p.is_absolute() ? p : dir / p).lexically_normal().string();
-  }
-  // Runs f, re-throwing a cw::Error from deeper code with the scene file and JSON location in front.
-  template <typename F>
-  auto guarded(const std::string& where, F f) const -> decltype(f()) {
-    try {
-      return f();
-    } catch (const Error& e) {
-      fail(where, e.what());
-    }
-  }
-  const json& member(const json& obj, const char* key, const std::string& where) const {
-    if (!obj.contains(key)) fail(where, std::string("missing \"") + key + "\"");
-    return obj[key];
-  }
-  void only(const json& obj, std::initializer_list<const char*> known, const std::string& where) const {
-    if (!obj.is_object()) fail(where, "expected an object");
-    for (auto it = obj.begin(); it != obj.end(); ++it) {
-      bool ok = false;
-      for (const char* k : known) ok = ok || it.key() == k;
-      if (!ok) fail(where, "unknown field \"" + it.key() + "\"");
-    }
-  }
-
-  // A track: {"interpolation": "linear", "keys": [{"time": t, <value_key>: v, "interpolation": ...}]}
-  // or just the key list. `value` converts one key's value.
-  KeyframeTrack track(const json& j, const std::string& where, const char* value_key,
-                      const std::function<Eigen::MatrixXd(const json&, const std::string&)>& value) const {
-    KeyframeTrack t(where, file);
-    Interpolation default_interp = Interpolation::Linear;
-    const json* keys = &j;
-    if (j.is_object()) {
-      only(j, {"interpolation", "keys"}, where);
-      if (j.contains("interpolation")) default_interp = interpolation(j["interpolation"], where + ".interpolation");
-      keys = &member(j, "keys", where);
-    }
-    if (!keys->is_array() || keys->empty()) fail(where, "expected a non-empty list of keys");
-    for (size_t k = 0; k < keys->size(); ++k) {
-      const std::string kw = where + " key " + std::to_string(k + 1);
-      const json& key = (*keys)[k];
-      only(key, {"time", value_key, "interpolation"}, kw);
-      const double time = number(member(key, "time", kw), kw + ".time");
-      const Interpolation in =
-          key.contains("interpolation") ? interpolation(key["interpolation"], kw + ".interpolation") : default_interp;
-      t.add_key(time, value(member(key, value_key, kw), kw + "." + value_key), in);
-    }
-    t.validate();
-    return t;
-  }
-  Interpolation interpolation(const json& j, const std::string& where) const {
-    if (!j.is_string()) fail(where, "expected \"step\", \"linear\" or \"smooth\"");
-    return parse_interpolation(j.get<std::string>(), file + ": " + where);
-  }
-  // A scalar parameter: a number (constant) or a track of numbers.
-  KeyframeTrack scalar(const json& j, const std::string& where) const {
-    if (j.is_number()) {
-      KeyframeTrack t(where, file);
-      t.add_scalar_key(0, number(j, where));
-      return t;
-    }
-    return track(j, where, "value", [&](const json& v, const std::string& w) {
-      return Eigen::MatrixXd::Constant(1, 1, number(v, w));
-    });
-  }
-  KeyframeTrack vector_track(const json& j, const std::string& where) const {
-    return track(j, where, "value", [&](const json& v, const std::string& w) {
-      return Eigen::MatrixXd(vec3(v, w).transpose());
-    });
-  }
-  RigidPath path(const json& j, const std::string& where) const {
-    only(j, {"translation", "rotation"}, where);
-    RigidPath p;
-    if (j.contains("translation")) {
-      p.translation = vector_track(j["translation"], where + ".translation");
-    } else {
-      p.translation = KeyframeTrack(where + ".translation", file);
-      p.translation.add_key(0, Eigen::MatrixXd::Zero(1, 3));
-    }
-    if (j.contains("rotation")) p.rotation = vector_track(j["rotation"], where + ".rotation");
-    return p;
-  }
-};
-
-// A global deformer whose parameters may be keyed.
-struct AnimatedGlobalDeformer {
-  std::string type;  // twist | taper | bend
-  DeformerFrame frame;
-  std::map<std::string, KeyframeTrack> params;
-  TaperProfile profile = TaperProfile::Linear;
-  bool smooth_tail = false;
-
-  double at(const std::string& name, double t, bool loop, double fallback) const {
-    auto it = params.find(name);
-    return it == params.end() ? fallback : it->second.evaluate_scalar(t, loop);
-  }
-  Eigen::MatrixXd apply(const Eigen::MatrixXd& P, double t, bool loop) const {
-    if (type == "twist") {
-      TwistParams p;
-      p.frame = frame;
-      p.k = at("k", t, loop, 0.0);
-      return twist(P, p);
-    }
-    if (type == "taper") {
-      TaperParams p;
-      p.frame = frame;
-      p.profile = profile;
-      p.z_min = at("z_min", t, loop, kUnset);
-      p.z_max = at("z_max", t, loop, kUnset);
-      p.s0 = at("s0", t, loop, 1.0);
-      p.s1 = at("s1", t, loop, 0.0);
-      return taper(P, p);
-    }
-    BendParams p;
-    p.frame = frame;
-    p.z_min = at("z_min", t, loop, 0.0);
-    p.z_max = at("z_max", t, loop, 1.0);
-    p.y0 = at("y0", t, loop, 0.0);
-    p.rate = at("rate", t, loop, 1.0);
-    p.smooth_tail = smooth_tail;
-    return bend(P, p);
-  }
-};
-
-struct SkeletonAnimation {
-  Skeleton skeleton;
-  Eigen::MatrixXd weights;
-  KeyframeTrack pose;  // #joints x 4 values: axis x, y, z, angle in degrees (local pose rotation)
-  std::vector<Eigen::Quaterniond> at(double t, bool loop) const {
-    const Eigen::MatrixXd P = pose.evaluate(t, loop);
-    std::vector<Eigen::Quaterniond> q;
-    for (Eigen::Index b = 0; b < P.rows(); ++b) {
-      const Eigen::Vector3d axis = P.row(b).head<3>().transpose();
-      const double angle = P(b, 3) * M_PI / 180.0;
-      q.push_back(axis.norm() > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()))
-                                  : Eigen::Quaterniond::Identity());
-    }
-    return q;
-  }
-};
-
-struct SceneAnimation {
-  Timeline timeline;
-  std::optional<KeyframeTrack> cage_pose;
-  std::optional<LatticeBinding> lattice;
-  std::optional<KeyframeTrack> lattice_pose;
-  std::optional<RigidPath> object_path;
-  std::vector<AnimatedGlobalDeformer> deformers;
-  std::optional<LatticeTool> tool;
-  RigidPath tool_path;
-  std::optional<SkeletonAnimation> skeleton;
-  std::string export_mode = "auto";  // auto | morph | skin
-};
-
-json read_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "cannot open scene file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  try {
-    return json::parse(buffer.str());
-  } catch (const json::parse_error& e) {
-    throw Error(path, std::string("invalid JSON: ") + e.what());
-  }
-}
-
-SceneAnimation parse_animation(const json& doc, const Scene& scene, const Reader& r) {
-  if (!doc.is_object() || !doc.contains("animation")) throw Error(r.file, "no \"animation\" section to export");
-  const json& a = doc["animation"];
-  const std::string A = "animation";
-  r.only(a, {"fps", "start", "end", "loop", "export", "cage_pose", "lattice", "object_path", "deformers", "tool",
-             "skeleton"},
-         A);
-  SceneAnimation anim;
-  anim.timeline = Timeline(r.file);
-  if (a.contains("fps")) {
-    anim.timeline.set_fps(r.number(a["fps"], A + ".fps"));
-  }
-  if (a.contains("loop")) {
-    if (!a["loop"].is_boolean()) r.fail(A + ".loop", "expected true or false");
-    anim.timeline.set_loop(a["loop"].get<bool>());
-  }
-  if (a.contains("export")) {
-    if (!a["export"].is_string()) r.fail(A + ".export", "expected \"morph\" or \"skin\"");
-    anim.export_mode = a["export"].get<std::string>();
-    if (anim.export_mode != "morph" && anim.export_mode != "skin")
-      r.fail(A + ".export", "expected \"morph\" or \"skin\", got \"" + anim.export_mode + "\"");
-  }
-  const Mesh& mesh = *scene.mesh;
-
-  if (a.contains("cage_pose")) {
-    if (!scene.cage) r.fail(A + ".cage_pose", "the scene has no \"cage\"");
-    const Mesh& cage = *scene.cage;
-    anim.cage_pose = r.track(a["cage_pose"], A + ".cage_pose", "pose", [&](const json& v, const std::string& w) {
-      if (v.is_string() && v.get<std::string>() == "rest") return Eigen::MatrixXd(cage.V);
-      if (v.is_string() && v.get<std::string>() == "scene") return Eigen::MatrixXd(scene.posed_cage);
-      if (v.is_string()) return load_pose(r.resolve(v, w), cage);
-      Eigen::MatrixXd P = r.points(v, w);
-      if (P.rows() != cage.V.rows())
-        r.fail(w, std::to_string(P.rows()) + " points for a cage of " + std::to_string(cage.V.rows()) + " vertices");
-      return P;
-    });
-  }
-
-  if (a.contains("lattice")) {
-    const json& l = a["lattice"];
-    const std::string L = A + ".lattice";
-    r.only(l, {"dims", "interpolation", "margin", "pose"}, L);
-    std::array<int, 3> dims{3, 3, 3};
-    if (l.contains("dims")) {
-      const json& d = l["dims"];
-      if (!d.is_array() || d.size() != 3) r.fail(L + ".dims", "expected [l, m, n]");
-      for (size_t c = 0; c < 3; ++c) dims[c] = r.integer(d[c], L + ".dims", 2, 100);
-    }
-    LatticeInterpolation interp = LatticeInterpolation::Bernstein;
-    if (l.contains("interpolation")) {
-      if (!l["interpolation"].is_string()) r.fail(L + ".interpolation", "expected a name");
-      interp = r.guarded(L + ".interpolation",
-                         [&] { return parse_lattice_interpolation(l["interpolation"].get<std::string>()); });
-    }
-    const double margin = l.contains("margin") ? r.number(l["margin"], L + ".margin") : 0.02;
-    const Lattice lattice = r.guarded(L, [&] { return fit_lattice(mesh.V, dims, interp, margin); });
-    anim.lattice = r.guarded(L, [&] { return bind_lattice(mesh.V, lattice); });
-    const Eigen::MatrixXd rest = lattice.rest_points();
-    anim.lattice_pose = r.track(r.member(l, "pose", L), L + ".pose", "points", [&](const json& v, const std::string& w) {
-      if (v.is_string() && v.get<std::string>() == "rest") return rest;
-      Eigen::MatrixXd P = r.points(v, w);
-      if (P.rows() != rest.rows())
-        r.fail(w, std::to_string(P.rows()) + " points for a lattice of " + std::to_string(rest.rows()));
-      return P;
-    });
-  }
-
-  if (a.contains("object_path")) anim.object_path = r.path(a["object_path"], A + ".object_path");
-
-  if (a.contains("deformers")) {
-    const json& list = a["deformers"];
-    if (!list.is_array()) r.fail(A + ".deformers", "expected a list");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string D = A + ".deformers[" + std::to_string(i) + "]";
-      const json& d = list[i];
-      r.only(d, {"type", "axis", "origin", "rotation", "k", "z_min", "z_max", "s0", "s1", "profile", "y0", "rate",
-                 "smooth_tail"},
-             D);
-      AnimatedGlobalDeformer g;
-      const json& type = r.member(d, "type", D);
-      if (!type.is_string()) r.fail(D + ".type", "expected twist, taper or bend");
-      g.type = type.get<std::string>();
-      if (g.type != "twist" && g.type != "taper" && g.type != "bend")
-        r.fail(D + ".type", "unknown deformer \"" + g.type + "\" (expected twist, taper or bend)");
-      if (d.contains("axis")) {
-        if (!d["axis"].is_string()) r.fail(D + ".axis", "expected \"x\", \"y\" or \"z\"");
-        g.frame.axis = r.guarded(D + ".axis", [&] { return parse_axis(d["axis"].get<std::string>()); });
-      }
-      if (d.contains("origin")) g.frame.origin = r.vec3(d["origin"], D + ".origin");
-      if (d.contains("rotation")) g.frame.rotation = rotation_from_euler_degrees(r.vec3(d["rotation"], D + ".rotation"));
-      if (d.contains("profile")) {
-        if (!d["profile"].is_string()) r.fail(D + ".profile", "expected slide, linear or quadratic");
-        g.profile = r.guarded(D + ".profile", [&] { return parse_taper_profile(d["profile"].get<std::string>()); });
-      }
-      if (d.contains("smooth_tail")) {
-        if (!d["smooth_tail"].is_boolean()) r.fail(D + ".smooth_tail", "expected true or false");
-        g.smooth_tail = d["smooth_tail"].get<bool>();
-      }
-      for (const char* p : {"k", "z_min", "z_max", "s0", "s1", "y0", "rate"})
-        if (d.contains(p)) g.params.emplace(p, r.scalar(d[p], D + "." + p));
-      r.guarded(D, [&] { g.frame.validate(g.type); });
-      anim.deformers.push_back(std::move(g));
-    }
-  }
-
-  if (a.contains("tool")) {
-    const json& t = a["tool"];
-    const std::string T = A + ".tool";
-    r.only(t, {"size", "degrees", "displacements", "path"}, T);
-    const Eigen::Vector3d size = r.vec3(r.member(t, "size", T), T + ".size");
-    int degrees[3] = {2, 2, 2};
-    if (t.contains("degrees")) {
-      const json& d = t["degrees"];
-      if (!d.is_array() || d.size() != 3) r.fail(T + ".degrees", "expected [l, m, n]");
-      for (size_t c = 0; c < 3; ++c) degrees[c] = r.integer(d[c], T + ".degrees", 1, 16);
-    }
-    anim.tool = r.guarded(T, [&] { return LatticeTool(size, degrees[0], degrees[1], degrees[2]); });
-    const json& list = r.member(t, "displacements", T);
-    if (!list.is_array()) r.fail(T + ".displacements", "expected a list of {\"index\": [i,j,k], \"offset\": [x,y,z]}");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string W = T + ".displacements[" + std::to_string(i) + "]";
-      r.only(list[i], {"index", "offset"}, W);
-      const json& index = r.member(list[i], "index", W);
-      if (!index.is_array() || index.size() != 3) r.fail(W + ".index", "expected [i, j, k]");
-      int ijk[3];
-      for (size_t c = 0; c < 3; ++c) ijk[c] = r.integer(index[c], W + ".index", 0, 16);
-      const Eigen::Vector3d offset = r.vec3(r.member(list[i], "offset", W), W + ".offset");
-      r.guarded(W, [&] { anim.tool->set_displacement(ijk[0], ijk[1], ijk[2], offset); });
-    }
-    anim.tool_path = r.path(r.member(t, "path", T), T + ".path");
-  }
-
-  if (a.contains("skeleton")) {
-    const json& s = a["skeleton"];
-    const std::string S = A + ".skeleton";
-    r.only(s, {"chain", "weights", "pose"}, S);
-    SkeletonAnimation sk;
-    // Default chain: along the mesh's longest bounding-box axis, through the box centre.
-    const Eigen::Vector3d lo = bbox_min(mesh.V), hi = bbox_max(mesh.V);
-    Eigen::Index axis;
-    (hi - lo).maxCoeff(&axis);
-    Eigen::Vector3d start = 0.5 * (lo + hi), end = start;
-    start(axis) = lo(axis);
-    end(axis) = hi(axis);
-    int bones = 4;
-    if (s.contains("chain")) {
-      const json& c = s["chain"];
-      r.only(c, {"start", "end", "bones"}, S + ".chain");
-      if (c.contains("start")) start = r.vec3(c["start"], S + ".chain.start");
-      if (c.contains("end")) end = r.vec3(c["end"], S + ".chain.end");
-      if (c.contains("bones")) bones = r.integer(c["bones"], S + ".chain.bones", 1, 255);
-    }
-    sk.skeleton = r.guarded(S + ".chain", [&] { return make_bone_chain(start, end, bones, "bone"); });
-    BoneWeightOptions wopt;
-    if (s.contains("weights")) {
-      const json& w = s["weights"];
-      r.only(w, {"power", "smoothing"}, S + ".weights");
-      if (w.contains("power")) wopt.power = r.number(w["power"], S + ".weights.power");
-      if (w.contains("smoothing")) wopt.smoothing_iterations = r.integer(w["smoothing"], S + ".weights.smoothing", 0, 1000);
-    }
-    sk.weights = r.guarded(S + ".weights", [&] { return bone_weights(mesh.V, mesh.F, sk.skeleton, wopt); });
-    sk.pose = r.track(r.member(s, "pose", S), S + ".pose", "rotations", [&](const json& v, const std::string& w) {
-      if (!v.is_array() || v.size() != static_cast<size_t>(bones))
-        r.fail(w, "expected one [axis x, axis y, axis z, degrees] per joint (" + std::to_string(bones) + ")");
-      Eigen::MatrixXd P(bones, 4);
-      for (int b = 0; b < bones; ++b) {
-        const json& q = v[static_cast<size_t>(b)];
-        const std::string qw = w + "[" + std::to_string(b) + "]";
-        if (!q.is_array() || q.size() != 4) r.fail(qw, "expected [axis x, axis y, axis z, degrees]");
-        for (int c = 0; c < 4; ++c) P(b, c) = r.number(q[static_cast<size_t>(c)], qw);
-      }
-      return P;
-    });
-    anim.skeleton = std::move(sk);
-  }
-
-  // Tracks define the time range unless start/end are given.
-  auto add = [&](const KeyframeTrack& t) { anim.timeline.add_track(t); };
-  if (anim.cage_pose) add(*anim.cage_pose);
-  if (anim.lattice_pose) add(*anim.lattice_pose);
-  if (anim.object_path) {
-    add(anim.object_path->translation);
-    if (!anim.object_path->rotation.empty()) add(anim.object_path->rotation);
-  }
-  for (const auto& g : anim.deformers)
-    for (const auto& [name, track] : g.params) add(track);
-  if (anim.tool) {
-    add(anim.tool_path.translation);
-    if (!anim.tool_path.rotation.empty()) add(anim.tool_path.rotation);
-  }
-  if (anim.skeleton) add(anim.skeleton->pose);
-  if (anim.timeline.tracks().empty()) r.fail(A, "has nothing to animate");
-  anim.timeline.fit_range_to_tracks();
-  const double start = a.contains("start") ? r.number(a["start"], A + ".start") : anim.timeline.start();
-  const double end = a.contains("end") ? r.number(a["end"], A + ".end") : anim.timeline.end();
-  anim.timeline.set_range(start, end);
-  return anim;
-}
 
 struct Args {
   std::string scene, output, frames;
@@ -493,10 +86,8 @@ int run_export_anim(int argc, char** argv) {
     const std::string ext = lower_extension(args.output);
     if (ext != "glb" && ext != "gltf") throw Error(args.output, "export-anim writes .glb or .gltf");
   }
-  const json doc = read_json(args.scene);
   Scene scene = load_scene(args.scene);
-  const Reader reader{args.scene, fs::absolute(fs::path(args.scene)).parent_path()};
-  SceneAnimation anim = parse_animation(doc, scene, reader);
+  SceneAnimation anim = load_scene_animation(args.scene, scene);
   if (args.fps > 0) anim.timeline.set_fps(args.fps);
   int first = 0, last = anim.timeline.frame_count() - 1;
   if (!args.frames.empty()) std::tie(first, last) = parse_frame_range(args.frames, "--frames");
@@ -504,8 +95,7 @@ int run_export_anim(int argc, char** argv) {
   const bool loop = anim.timeline.loop();
   const Mesh& mesh = *scene.mesh;
 
-  const bool skeleton_only = anim.skeleton && !anim.cage_pose && !anim.lattice && !anim.object_path &&
-                             anim.deformers.empty() && !anim.tool;
+  const bool skeleton_only = anim.skeleton_only();
   if (anim.export_mode == "skin" && !skeleton_only)
     throw Error(args.scene, "animation.export \"skin\" needs a skeleton-only animation (other tracks are present)");
   if (skeleton_only && anim.export_mode != "morph") {
@@ -522,25 +112,10 @@ int run_export_anim(int argc, char** argv) {
     return 0;
   }
 
-  // One source of control points moves the mesh (case a); the rest compose after it.
-  if ((anim.skeleton ? 1 : 0) + (anim.cage_pose ? 1 : 0) + (anim.lattice ? 1 : 0) > 1)
-    throw Error(args.scene, "animation: use only one of skeleton, cage_pose and lattice");
-  // Bind once; controls per frame.
-  std::optional<WeightMatrix> lbs_W;
-  if (anim.skeleton) lbs_W = lbs_weight_matrix(mesh.V, anim.skeleton->weights);
-  if (anim.cage_pose) bind_scene(scene);
+  anim.bind(scene);  // binds once; controls per frame
   std::vector<Eigen::MatrixXd> frames;
   frames.reserve(times.size());
-  for (double t : times) {
-    Eigen::MatrixXd P = mesh.V;
-    if (lbs_W) P = lbs_W->apply(lbs_controls(anim.skeleton->skeleton.skinning_transforms(anim.skeleton->at(t, loop))));
-    if (anim.cage_pose) P = scene.binding->deform(anim.cage_pose->evaluate(t, loop));
-    if (anim.lattice) P = anim.lattice->deform(anim.lattice_pose->evaluate(t, loop));
-    if (anim.object_path) P = transform_points(P, anim.object_path->at(t, loop));
-    for (const auto& g : anim.deformers) P = g.apply(P, t, loop);
-    if (anim.tool) P = anim.tool->apply(P, anim.tool_path.at(t, loop));
-    frames.push_back(std::move(P));
-  }
+  for (double t : times) frames.push_back(anim.positions_at(t));
   MorphExportOptions options;
   options.step = args.step;
   write_morph_animation(args.output, mesh, times, frames, options);

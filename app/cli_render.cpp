@@ -1,20 +1,31 @@
-// `cagewarp render`: headless screenshot of a scene (or mesh + cage + pose) through EGL — no display
-// needed. The mesh is deformed on the GPU by the binding's weight matrix (the same path as the
-// editor), and the PNG is written atomically. Output is deterministic (fixed MSAA, no time state).
+// `cagewarp render`: headless screenshot of a scene (or mesh + cage + pose, or mesh + deformer stack)
+// through EGL — no display needed. The mesh is deformed on the GPU by the binding's weight matrix (the
+// same path as the editor); a deformer stack runs on the CPU (cw::DeformerStack) and its positions go
+// through the renderer's set_deformed_positions. With --frames, frames of the scene's animation
+// (core/scene_animation.h, the same evaluation as export-anim) are rendered with one fixed camera;
+// an animation that only moves the cage keeps W on the GPU and uploads C(t) per frame.
+// PNGs are written atomically. Output is deterministic (fixed MSAA, no time state).
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "app/commands.h"
 #include "core/cage_binding.h"
 #include "core/error.h"
+#include "core/deformer_stack.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
 #include "core/scene.h"
+#include "core/scene_animation.h"
+#include "core/timeline.h"
 #include "render/camera.h"
 #include "render/context.h"
 #include "render/renderer.h"
@@ -26,9 +37,15 @@ namespace {
 const char* const kUsage =
     "usage: cagewarp render [SCENE.json] -o shot.png [options]\n"
     "       cagewarp render MESH [--cage CAGE --pose POSED_CAGE --coords METHOD] -o shot.png [options]\n"
+    "       cagewarp render MESH --stack STACK.json -o shot.png [options]\n"
+    "       cagewarp render SCENE.json --frames A:B -o frame_%04d.png [--fps N] [options]\n"
     "\n"
     "Renders a scene headlessly (EGL, no display needed) to a PNG. Without SCENE or MESH the bundled\n"
     "default scene is rendered. The camera frames the mesh unless the scene stores a camera.\n"
+    "A deformer stack (--stack, or the scene's \"stack\" field; docs/stack_format.md) deforms the mesh\n"
+    "after the cage. --frames renders frames A..B of the scene's \"animation\" section\n"
+    "(docs/animation_format.md) with one camera framing every frame; -o is then a printf-style pattern\n"
+    "with one frame number (%d or %0Nd, e.g. frame_%04d.png; %% for a literal %).\n"
     "\n"
     "  -o, --output FILE   output .png (replaced only on success)\n"
     "  --size WxH          image size in pixels (default 1280x960)\n"
@@ -38,6 +55,10 @@ const char* const kUsage =
     "  --zoom F            magnification: 2 = twice as close (default 1)\n"
     "  --cage CAGE         rest cage for MESH; --pose POSED_CAGE its posed vertices; --coords METHOD\n"
     "                      mvc (default), hc, gc, bary, mvc2d\n"
+    "  --stack STACK.json  deformer stack applied after the cage (replaces a scene's \"stack\")\n"
+    "  --frames A:B        render animation frames A..B (inclusive, 0-based; A alone = one frame);\n"
+    "                      like export-anim, frames show the animation only (no deformer stack)\n"
+    "  --fps N             frames per second of the animation (overrides animation.fps; > 0)\n"
     "  --no-cage           do not draw the cage wireframe and handles\n"
     "  --no-grid           do not draw the ground grid\n"
     "  --wireframe         draw the mesh edges\n"
@@ -47,7 +68,8 @@ const char* const kUsage =
     "Exit status: 0 on success, 1 on bad input or when no OpenGL 4.1 context can be created.\n";
 
 struct RenderArgs {
-  std::string input, cage, pose, coords, output;
+  std::string input, cage, pose, coords, output, stack, frames;
+  double fps = 0;
   int width = 1280, height = 960;
   std::string view;
   bool yaw_given = false, pitch_given = false;
@@ -118,6 +140,13 @@ RenderArgs parse_args(int argc, char** argv) {
     else if (arg == "--cage") a.cage = next();
     else if (arg == "--pose") a.pose = next();
     else if (arg == "--coords") { a.coords = next(); parse_coord_method(a.coords); }
+    else if (arg == "--stack") a.stack = next();
+    else if (arg == "--frames") { a.frames = next(); parse_frame_range(a.frames, "--frames"); }
+    else if (arg == "--fps") {
+      const std::string text = next();
+      a.fps = parse_float(arg, text);
+      if (!(a.fps > 0)) throw Error(arg, "expects a positive number of frames per second, got '" + text + "'");
+    }
     else if (arg == "--no-cage") a.no_cage = true;
     else if (arg == "--no-grid") a.no_grid = true;
     else if (arg == "--wireframe") a.wireframe = true;
@@ -143,6 +172,43 @@ Scene make_scene(const RenderArgs& a) {
   return scene;
 }
 
+std::string scene_file(const RenderArgs& a) {
+  return a.input.empty() ? resource_path("assets/default_scene.json") : a.input;
+}
+
+// Checks an output pattern for --frames: exactly one integer conversion %d or %0Nd (N <= 9), any
+// other '%' written as %%.
+void check_frame_pattern(const std::string& pattern) {
+  int conversions = 0;
+  for (size_t i = 0; i < pattern.size(); ++i) {
+    if (pattern[i] != '%') continue;
+    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+      ++i;
+      continue;
+    }
+    size_t j = i + 1;
+    if (j < pattern.size() && pattern[j] == '0') {
+      ++j;
+      if (j < pattern.size() && pattern[j] >= '1' && pattern[j] <= '9') ++j;
+    } else if (j < pattern.size() && pattern[j] >= '1' && pattern[j] <= '9') {
+      ++j;
+    }
+    if (j >= pattern.size() || pattern[j] != 'd')
+      throw Error(pattern, "bad frame pattern: use %d or %0Nd for the frame number (e.g. frame_%04d.png), %% for '%'");
+    ++conversions;
+    i = j;
+  }
+  if (conversions != 1)
+    throw Error(pattern, "--frames needs an output pattern with exactly one frame number, e.g. frame_%04d.png (found " +
+                             std::to_string(conversions) + ")");
+}
+
+std::string frame_file(const std::string& pattern, int frame) {
+  std::vector<char> buffer(pattern.size() + 32);
+  std::snprintf(buffer.data(), buffer.size(), pattern.c_str(), frame);
+  return buffer.data();
+}
+
 }  // namespace
 
 int run_render(int argc, char** argv) {
@@ -153,6 +219,12 @@ int run_render(int argc, char** argv) {
   }
   if (args.output.empty()) throw Error("-o", "missing output file (cagewarp render ... -o shot.png)");
   if (lower_extension(args.output) != "png") throw Error(args.output, "output must be a .png file");
+  const bool animated = !args.frames.empty();
+  if (animated) check_frame_pattern(args.output);
+  else if (args.fps > 0) throw Error("--fps", "goes with --frames A:B (rendering animation frames)");
+  if (animated && !args.stack.empty())
+    throw Error("--stack", "does not apply to animation frames (like export-anim, frames follow the scene's "
+                           "\"animation\" section only; key deformers there)");
   {
     // Fail before binding/rendering when the result could not be written anyway.
     std::error_code ec;
@@ -162,28 +234,63 @@ int run_render(int argc, char** argv) {
   }
 
   Scene scene = make_scene(args);
-  if (scene.has_cage() && !scene.binding_usable()) bind_scene(scene);
+  if (!args.stack.empty()) {
+    scene.stack_file = args.stack;
+    scene.stack = std::make_shared<const DeformerStack>(DeformerStack::load(args.stack));
+  }
+
+  // Animation frames: parsed and range-checked before any GL work, so bad input fails fast.
+  std::optional<SceneAnimation> animation;
+  std::vector<int> frame_numbers;
+  std::vector<double> times;
+  if (animated) {
+    if (!args.input.empty() && lower_extension(args.input) != "json")
+      throw Error("--frames", "renders the \"animation\" section of a SCENE.json, not a mesh file");
+    animation = load_scene_animation(scene_file(args), scene);
+    if (args.fps > 0) animation->timeline.set_fps(args.fps);
+    const auto [first, last] = parse_frame_range(args.frames, "--frames");
+    times = animation->timeline.frame_times(first, last);
+    for (int f = first; f <= last; ++f) frame_numbers.push_back(f);
+    animation->bind(scene);
+    if (args.heatmap >= 0 && scene.has_cage() && !scene.binding_usable()) bind_scene(scene);
+  } else if (scene.has_cage() && !scene.binding_usable()) {
+    bind_scene(scene);
+  }
+
+  // Deformed positions per image (CPU; for framing and for non-linear deformers) and posed cages.
+  std::vector<Eigen::MatrixXd> positions, cages;
+  if (animated) {
+    for (double t : times) {
+      positions.push_back(animation->positions_at(t));
+      cages.push_back(animation->cage_at(t));
+    }
+  } else {
+    Eigen::MatrixXd deformed = scene.mesh->V;
+    if (scene.binding_usable()) deformed = scene.binding->deform(scene.posed_cage);
+    // Non-linear deformers run on the CPU after the cage; the GPU draws their result (identity W).
+    if (scene.stack) deformed = scene.stack->apply(deformed, scene.mesh->F);
+    positions.push_back(std::move(deformed));
+    cages.push_back(scene.has_cage() ? scene.posed_cage : Eigen::MatrixXd());
+  }
+  // W stays on the GPU and only C changes when the image is W * C(posed cage).
+  const bool gpu_weights = scene.binding_usable() && (animated ? animation->cage_pose_only() : !scene.stack);
+
+  if (args.heatmap >= 0) {
+    if (!scene.binding_usable() || args.heatmap >= scene.binding->W.cols())
+      throw Error("--heatmap", "control " + std::to_string(args.heatmap) + " does not exist (" +
+                                   std::to_string(scene.binding_usable() ? scene.binding->W.cols() : 0) +
+                                   " controls)");
+  }
 
   // Headless context first: a missing GPU/driver is reported before any drawing work.
   OffscreenContext context;
   Renderer renderer;
   const Mesh& mesh = *scene.mesh;
   renderer.set_mesh(mesh);
-  Eigen::MatrixXd deformed = mesh.V;  // CPU copy only for framing / stacks
-  if (scene.binding_usable()) {
-    renderer.set_weights(scene.binding->W);
-    renderer.set_controls(scene.binding->controls(scene.posed_cage));
-    deformed = scene.binding->deform(scene.posed_cage);
-  }
-  if (scene.stack) {
-    // Non-linear deformers run on the CPU after the cage; the GPU draws their result (identity W).
-    Mesh cage_deformed = mesh;
-    cage_deformed.V = deformed;
-    deformed = scene.stack->apply(cage_deformed);
-    renderer.set_deformed_positions(deformed);
-  }
-  if (scene.has_cage() && !args.no_cage) {
-    renderer.set_cage(scene.posed_cage, scene.cage->F);
+  if (gpu_weights) renderer.set_weights(scene.binding->W);
+  const bool draw_cage = scene.has_cage() && !args.no_cage;
+  if (draw_cage) {
+    renderer.set_cage(cages.front(), scene.cage->F);
     renderer.set_selected_handles(scene.selection);
   } else {
     renderer.style().show_cage = false;
@@ -193,23 +300,27 @@ int run_render(int argc, char** argv) {
   renderer.style().show_wireframe = args.wireframe;
   // Line widths and handle sizes follow the image size (1 at 720 pixels), so thumbnails stay readable.
   renderer.style().pixel_scale = std::clamp(static_cast<float>(std::min(args.width, args.height)) / 720.0f, 0.5f, 4.0f);
-  if (args.heatmap >= 0) {
-    if (!scene.binding_usable() || args.heatmap >= scene.binding->W.cols())
-      throw Error("--heatmap", "control " + std::to_string(args.heatmap) + " does not exist (" +
-                                   std::to_string(scene.binding_usable() ? scene.binding->W.cols() : 0) +
-                                   " controls)");
-    renderer.set_heatmap_column(args.heatmap);
-  }
 
+  // One camera for every image, framing all deformed positions (and posed cages), so motion shows.
+  // Long animations of big meshes frame a strided subset (at most ~2 million points).
+  Eigen::Index total = 0;
+  for (size_t k = 0; k < positions.size(); ++k) total += positions[k].rows() + (draw_cage ? cages[k].rows() : 0);
+  const Eigen::Index stride = std::max<Eigen::Index>(1, total / 2000000 + 1);
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(static_cast<size_t>(total / stride + positions.size() + 1));
+  auto add_points = [&](const Eigen::MatrixXd& P, Eigen::Index step) {
+    for (Eigen::Index i = 0; i < P.rows(); i += step) points.push_back(P.row(i).transpose());
+  };
+  for (size_t k = 0; k < positions.size(); ++k) {
+    add_points(positions[k], stride);
+    if (draw_cage) add_points(cages[k], 1);
+  }
+  Eigen::MatrixXd framed(static_cast<Eigen::Index>(points.size()), 3);
+  for (size_t i = 0; i < points.size(); ++i) framed.row(static_cast<Eigen::Index>(i)) = points[i].transpose();
   Camera camera;
   const float aspect = static_cast<float>(args.width) / static_cast<float>(args.height);
-  Eigen::MatrixXd framed = deformed;
-  if (scene.has_cage() && !args.no_cage) {
-    framed.conservativeResize(deformed.rows() + scene.posed_cage.rows(), 3);
-    framed.bottomRows(scene.posed_cage.rows()) = scene.posed_cage;
-  }
-  const Eigen::Vector3d lo = bbox_min(framed), hi = bbox_max(framed);
   if (scene.camera_from_file && args.view.empty() && !args.yaw_given && !args.pitch_given) {
+    const Eigen::Vector3d lo = bbox_min(framed), hi = bbox_max(framed);
     camera.frame(glm::vec3(lo.x(), lo.y(), lo.z()), glm::vec3(hi.x(), hi.y(), hi.z()), aspect);  // scene size
     camera.target = glm::vec3(scene.camera.target.x(), scene.camera.target.y(), scene.camera.target.z());
     camera.yaw = static_cast<float>(scene.camera.yaw);
@@ -224,8 +335,29 @@ int run_render(int argc, char** argv) {
   }
   camera.zoom(1.0f / args.zoom);
 
-  const Image image = renderer.render_image(camera, args.width, args.height);
-  write_png(args.output, image);
+  for (size_t k = 0; k < positions.size(); ++k) {
+    if (gpu_weights) renderer.set_controls(scene.binding->controls(cages[k]));
+    else renderer.set_deformed_positions(positions[k]);
+    if (k == 0 && args.heatmap >= 0) {
+      if (gpu_weights) {
+        renderer.set_heatmap_column(args.heatmap);
+      } else {
+        // The GPU holds identity weights for CPU positions, so the column of W comes from the CPU.
+        Eigen::MatrixXd unit = Eigen::MatrixXd::Zero(scene.binding->W.cols(), 3);
+        unit(args.heatmap, 0) = 1.0;
+        const Eigen::VectorXd column = scene.binding->W.apply(unit).col(0);
+        double lo = std::min(0.0, column.minCoeff()), hi = std::max(0.0, column.maxCoeff());
+        if (hi - lo < 1e-12) hi = lo + 1.0;
+        renderer.set_heatmap_values(column, lo, hi);
+      }
+    }
+    if (draw_cage && k > 0) renderer.set_cage_positions(cages[k]);
+    const Image image = renderer.render_image(camera, args.width, args.height);
+    write_png(animated ? frame_file(args.output, frame_numbers[k]) : args.output, image);
+  }
+  if (animated)
+    std::fprintf(stderr, "render: %zu frames (%s at %g fps) -> %s\n", positions.size(), args.frames.c_str(),
+                 animation->timeline.fps(), args.output.c_str());
   return 0;
 }
 

@@ -169,7 +169,70 @@ void check_index(const Scene& scene, int index) {
                 std::to_string(scene.cage_vertex_count()) + " vertices)");
 }
 
+class SetStack : public EditCommand {
+ public:
+  SetStack(std::shared_ptr<const DeformerStack> before, std::string before_file,
+           std::shared_ptr<const DeformerStack> after, std::string name, std::string kind)
+      : before_(std::move(before)), before_file_(std::move(before_file)), after_(std::move(after)),
+        name_(std::move(name)), kind_(std::move(kind)) {}
+  std::string name() const override { return name_; }
+  void apply(Scene& scene) override {
+    scene.stack = after_;
+    scene.stack_file.clear();
+  }
+  void revert(Scene& scene) override {
+    scene.stack = before_;
+    scene.stack_file = before_file_;
+  }
+  bool merge(const EditCommand& next) override {
+    auto* other = dynamic_cast<const SetStack*>(&next);
+    if (!other || kind_.empty() || other->kind_ != kind_) return false;
+    after_ = other->after_;
+    return true;
+  }
+
+ private:
+  std::shared_ptr<const DeformerStack> before_;
+  std::string before_file_;
+  std::shared_ptr<const DeformerStack> after_;
+  std::string name_, kind_;
+};
+
+class SetKeys : public EditCommand {
+ public:
+  SetKeys(const SceneTimeline& before, KeyframeTrack pose, std::map<std::string, KeyframeTrack> params,
+          std::string name)
+      : before_pose_(before.pose), before_params_(before.params), after_pose_(std::move(pose)),
+        after_params_(std::move(params)), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  void apply(Scene& scene) override {
+    scene.timeline.pose = after_pose_;
+    scene.timeline.params = after_params_;
+  }
+  void revert(Scene& scene) override {
+    scene.timeline.pose = before_pose_;
+    scene.timeline.params = before_params_;
+  }
+
+ private:
+  KeyframeTrack before_pose_;
+  std::map<std::string, KeyframeTrack> before_params_;
+  KeyframeTrack after_pose_;
+  std::map<std::string, KeyframeTrack> after_params_;
+  std::string name_;
+};
+
 }  // namespace
+
+std::unique_ptr<EditCommand> make_set_keys(const Scene& scene, KeyframeTrack pose,
+                                           std::map<std::string, KeyframeTrack> params, const std::string& name) {
+  return std::make_unique<SetKeys>(scene.timeline, std::move(pose), std::move(params), name);
+}
+
+std::unique_ptr<EditCommand> make_set_stack(const Scene& scene, std::shared_ptr<const DeformerStack> stack,
+                                            const std::string& name, const std::string& kind) {
+  return std::make_unique<SetStack>(scene.stack, scene.stack_file, std::move(stack), name, kind);
+}
 
 std::unique_ptr<EditCommand> make_set_cage_positions(const Scene& scene, std::vector<int> indices,
                                                      const Eigen::MatrixXd& after, const std::string& kind) {

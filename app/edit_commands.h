@@ -82,4 +82,14 @@ std::unique_ptr<EditCommand> make_load_pose(const Scene& scene, const std::strin
 // Loads a mesh file now and returns the command that swaps it in (the cage is kept).
 std::unique_ptr<EditCommand> make_load_mesh(const Scene& scene, const std::string& path);
 
+// Replaces the deformer stack (twist/taper/bend, picks, lattices: app/editor_deformers.h builds the
+// new stack). The stack is then owned by the scene (saved inline), so stack_file is cleared. Merges
+// with the next command of the same non-empty `kind` (a slider drag, a pull, a lattice point drag).
+std::unique_ptr<EditCommand> make_set_stack(const Scene& scene, std::shared_ptr<const DeformerStack> stack,
+                                            const std::string& name, const std::string& kind = "");
+
+// Replaces the timeline's keys (cage pose track and stack parameter tracks); time/fps/loop untouched.
+std::unique_ptr<EditCommand> make_set_keys(const Scene& scene, KeyframeTrack pose,
+                                           std::map<std::string, KeyframeTrack> params, const std::string& name);
+
 }  // namespace cw::app

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <sstream>
 #include <thread>
 
 #include "app/commands.h"
@@ -91,10 +92,15 @@ void Editor::open_document(Scene scene) {
   scene.sanitize_selection();
   scene_ = std::move(scene);
   history_.clear();
+  binder_.cancel();  // a bind of the previous document is of no use any more
   have_request_ = false;
   bind_error_.clear();
   bind_seconds_ = 0.0;
   drag_ = Drag::None;
+  // Tool state belongs to the previous document.
+  tool_ = Tool::Cage;
+  pick_vertex_ = pull_entry_ = lattice_entry_ = lattice_point_ = -1;
+  playing_ = false;
   const Eigen::MatrixXd& V = scene_.mesh->V;
   if (scene_.camera_from_file) {
     camera_ = camera_from_params(scene_.camera);
@@ -138,7 +144,7 @@ void Editor::redo() {
 
 Eigen::MatrixXd Editor::current_positions() const {
   Eigen::MatrixXd V = scene_.deformed_vertices();
-  if (scene_.stack && apply_stack_) V = scene_.stack->apply(V, scene_.mesh->F);
+  if (scene_.stack && scene_.stack->size() > 0 && apply_stack_) V = scene_.stack->apply(V, scene_.mesh->F);
   return V;
 }
 
@@ -262,7 +268,8 @@ void Editor::frame_all() {
     both << P, scene_.posed_cage;
     P = both;
   }
-  camera_.frame(to_glm(bbox_min(P)), to_glm(bbox_max(P)), view_w_ / std::max(view_h_, 1.0f));
+  const float panels = comparing() ? float(compare_panels().size()) : 1.0f;  // each comparison panel's aspect
+  camera_.frame(to_glm(bbox_min(P)), to_glm(bbox_max(P)), view_w_ / panels / std::max(view_h_, 1.0f));
 }
 
 void Editor::frame_selection() {
@@ -281,17 +288,20 @@ void Editor::frame_selection() {
 // ---- per-frame synchronisation ----
 
 void Editor::sync_binding() {
-  if (auto result = binder_.poll()) {
-    if (result->binding && result->inputs.same_as(requested_)) {
+  auto result = binder_.poll();
+  if (result && (!have_request_ || !result->inputs.same_as(requested_))) result.reset();  // a superseded bind
+  if (result) {
+    if (result->binding) {
       scene_.binding = result->binding;
       scene_.binding_inputs = result->inputs;
       bind_seconds_ = result->seconds;
       bind_error_.clear();
       show_info("Bound with " + coord_method_name(result->inputs.method) + " in " +
                 std::to_string(int(result->seconds * 1000)) + " ms");
-    } else if (!result->binding) {
+    } else {
       bind_error_ = result->error;
-      show_error("Bind failed: " + result->error + (scene_.binding_usable() ? " — keeping the previous binding" : ""));
+      const std::string keep = scene_.binding_usable() ? " — keeping the previous binding" : "";
+      show_error(result->cancelled ? "Bind cancelled" + keep : "Bind failed: " + result->error + keep);
     }
   }
   if (!scene_.has_cage()) return;
@@ -329,7 +339,32 @@ void Editor::sync_renderer() {
     shown_pose_ = scene_.posed_cage;
     positions_dirty_ = true;
   }
-  const bool use_stack = scene_.stack && apply_stack_;
+  if (comparing()) {  // draw_comparison uploads each panel's positions itself
+    if (shown_heatmap_column_ != -1) renderer_.set_heatmap_column(-1);
+    shown_heatmap_column_ = -1;
+    if (shown_selection_ != scene_.selection) {
+      renderer_.set_selected_handles(scene_.selection);
+      shown_selection_ = scene_.selection;
+    }
+    renderer_.set_hovered_handle(-1);
+    return;
+  }
+  if (compare_shown_) {  // back from the comparison: the renderer holds identity W and CPU positions
+    compare_shown_ = false;
+    renderer_.set_mesh(*scene_.mesh);
+    shown_binding_.reset();
+    shown_stack_ = false;
+    shown_heatmap_column_ = -2;
+    shown_selection_ = {-1};
+    shown_falloff_key_.clear();
+    positions_dirty_ = true;
+  }
+  if (scene_.stack != shown_stack_ptr_) {  // an edited, undone or redone deformer stack
+    shown_stack_ptr_ = scene_.stack;
+    positions_dirty_ = true;
+    shown_falloff_key_.clear();
+  }
+  const bool use_stack = scene_.stack && scene_.stack->size() > 0 && apply_stack_;
   if (use_stack != shown_stack_) {
     shown_stack_ = use_stack;
     positions_dirty_ = true;
@@ -363,8 +398,22 @@ void Editor::sync_renderer() {
   }
   positions_dirty_ = false;
 
+  // Pick-and-pull shows the next pull's falloff S on the mesh instead of a weight column.
+  if (tool_ == Tool::Pull && pick_vertex_ >= 0 && pick_vertex_ < scene_.mesh->num_vertices()) {
+    const std::string key = std::to_string(pick_vertex_) + ":" + std::to_string(pick_rings_) + ":" +
+                            std::to_string(pick_exponent_) + ":" + std::to_string(pick_euclidean_) + ":" +
+                            std::to_string(pick_radius_);
+    if (key != shown_falloff_key_ || shown_heatmap_column_ != -3) {
+      renderer_.set_heatmap_values(falloff_values(), 0.0, 1.0);
+      shown_falloff_key_ = key;
+      shown_heatmap_column_ = -3;
+    }
+  } else if (shown_heatmap_column_ == -3) {
+    shown_heatmap_column_ = -2;  // back to the weight heatmap (or none)
+    shown_falloff_key_.clear();
+  }
   const int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
-  if (column != shown_heatmap_column_) {
+  if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
     renderer_.set_heatmap_column(column);
     shown_heatmap_column_ = column;
   }
@@ -382,15 +431,21 @@ void Editor::handle_viewport_input() {
   const glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
   const bool mouse_valid = io.MousePos.x > -1e30f;
   const bool over_view = mouse_valid && in_view(mouse.x, mouse.y) && !io.WantCaptureMouse;
-  hovered_ = (over_view && drag_ == Drag::None) ? pick_handle(mouse.x, mouse.y) : -1;
+  hovered_ = (over_view && drag_ == Drag::None && !comparing() && tool_ == Tool::Cage) ? pick_handle(mouse.x, mouse.y) : -1;
 
   if (drag_ == Drag::None && over_view) {
     const bool box_key = ImGui::IsKeyDown(GLFW_KEY_B);
     if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
       press_pos_ = last_mouse_ = mouse;
       drag_moved_ = false;
-      const int hit = io.KeyAlt ? -1 : pick_handle(mouse.x, mouse.y);
-      if (io.KeyCtrl || box_key) {
+      // Comparison panels are for looking: handles are edited in the single view.
+      const int hit = io.KeyAlt || tool_ != Tool::Cage || comparing() ? -1 : pick_handle(mouse.x, mouse.y);
+      bool tool_drag = false;
+      if (!io.KeyAlt && !io.KeyCtrl && !box_key && tool_ != Tool::Cage && !comparing())
+        attempt([&] { tool_drag = begin_tool_drag(mouse); });
+      if (tool_drag) {
+        // Pull / lattice point drag started
+      } else if (io.KeyCtrl || box_key) {
         drag_ = Drag::Box;
         box_add_ = io.KeyShift;
       } else if (io.KeyAlt || hit < 0) {
@@ -422,7 +477,8 @@ void Editor::handle_viewport_input() {
   if (glm::length(mouse - press_pos_) > 3.0f) drag_moved_ = true;
   switch (drag_) {
     case Drag::Orbit:
-      camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
+      if (view_2d_) camera_.pan(delta.x, delta.y, view_h_);  // 2D: no rotation out of the plane
+      else camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
       if (!any_down) {
         if (!drag_moved_ && !io.KeyShift && ImGui::IsMouseReleased(0)) scene_.selection.clear();  // click on empty space
       }
@@ -449,6 +505,24 @@ void Editor::handle_viewport_input() {
         }
       }
       break;
+    case Drag::Pull:
+    case Drag::LatticePoint:
+      if (drag_ == Drag::Pull && io.MouseWheel != 0.0f)  // wheel: more / fewer rings during the drag
+        attempt([&] { set_falloff(std::max(0, pick_rings_ + (io.MouseWheel > 0 ? 1 : -1)), pick_exponent_); });
+      if (drag_moved_) {
+        if (auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_)) {
+          const Eigen::Vector3d total = *p - drag_start_hit_;
+          const Eigen::Vector3d step = total - drag_applied_;
+          if (step.norm() > 0) {
+            attempt([&] {
+              if (drag_ == Drag::Pull) pull(step, pull_entry_ >= 0);
+              else move_lattice_point(lattice_entry_, lattice_point_, step, true);
+            });
+            drag_applied_ = total;
+          }
+        }
+      }
+      break;
     case Drag::Box: {
       ImDrawList* dl = ImGui::GetForegroundDrawList();
       dl->AddRectFilled(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 40));
@@ -461,9 +535,10 @@ void Editor::handle_viewport_input() {
   }
   last_mouse_ = mouse;
   if (drag_ != Drag::None && !any_down) {
-    if (drag_ == Drag::Handles) {
+    if (drag_ == Drag::Handles || drag_ == Drag::Pull || drag_ == Drag::LatticePoint) {
       history_.close_merge();
       if (drag_moved_) show_info(history_.undo_name());
+      pull_entry_ = -1;
     }
     drag_ = Drag::None;
   }
@@ -522,6 +597,8 @@ void Editor::layout() {
 
 void Editor::frame() {
   const auto frame_start = std::chrono::steady_clock::now();
+  if (!screenshot_request_.empty()) screenshot_path_.swap(screenshot_request_);
+  screenshot_request_.clear();
   if (glfwWindowShouldClose(window_.window())) quit_ = true;
 
   ImGui_ImplOpenGL3_NewFrame();
@@ -533,6 +610,12 @@ void Editor::frame() {
     frame_pending_ = false;
   }
   handle_drops();
+  if (playing_) {  // scripts step one frame per frame, so their playback is deterministic
+    const auto now = std::chrono::steady_clock::now();
+    const double dt = scripted_ ? 1.0 / scene_.timeline.fps : std::chrono::duration<double>(now - last_tick_).count();
+    last_tick_ = now;
+    advance_playback(std::min(dt, 0.25));
+  }
   draw_ui();
   handle_shortcuts();
   handle_viewport_input();
@@ -556,7 +639,8 @@ void Editor::frame() {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // The 3D view fills the window left of the inspector, from the bottom edge to the menu bar
   // (GL's viewport origin is bottom-left); the status bar overlays its bottom strip.
-  renderer_.draw(camera_, std::max(1, int(view_w_ * sx)), std::max(1, int(view_h_ * sy)));
+  if (comparing()) draw_comparison(sx, sy);
+  else renderer_.draw(camera_, std::max(1, int(view_w_ * sx)), std::max(1, int(view_h_ * sy)));
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   if (!screenshot_path_.empty()) capture_screenshot(fb_w, fb_h);
   window_.swap_buffers();
@@ -688,6 +772,60 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
         if (scene_.selection.size() != size_t(n[0]))
           throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
                       std::to_string(scene_.selection.size()));
+      } else if (v == "check-gpu") {
+        // What is drawn (GPU skinning by W) must be what export writes (CPU W*C).
+        const Eigen::MatrixXd cpu = current_positions();
+        const Eigen::MatrixXd gpu = renderer_.read_back_deformed_positions().cast<double>();
+        if (gpu.rows() != cpu.rows()) throw Error("check-gpu: the renderer holds a different mesh");
+        const double err = (gpu - cpu).cwiseAbs().maxCoeff();
+        const double tol = 1e-4 * std::max(bbox_diagonal(cpu), 1e-9);
+        if (!(err <= tol))
+          throw Error("check-gpu: GPU and CPU positions differ by " + std::to_string(err) + " (tolerance " +
+                      std::to_string(tol) + ")");
+      } else if (v == "add-deformer" || v == "set-param" || v == "toggle-deformer" || v == "move-deformer" ||
+                 v == "remove-deformer" || v == "expect-deformers" || v == "tool" || v == "pick" ||
+                 v == "pick-at" || v == "pull" || v == "set-falloff" || v == "falloff-euclidean" ||
+                 v == "move-lattice-point") {
+        run_deformer_script_command(c);
+      } else if (v == "compare") {
+        std::istringstream words(c.text);
+        bool original = false;
+        std::vector<CoordMethod> methods;
+        for (std::string w; words >> w;) {
+          if (w == "off") continue;
+          if (w == "original") original = true;
+          else methods.push_back(parse_coord_method(w));
+        }
+        set_comparison(original, methods);
+      } else if (v == "view-2d") {
+        set_view_2d(c.text == "on");
+      } else if (v == "key-pose") {
+        key_pose(n.empty() ? scene_.timeline.time : n[0]);
+      } else if (v == "key-param") {
+        std::istringstream words(c.text);
+        int entry = -1;
+        std::string field;
+        double t = scene_.timeline.time;
+        if (!(words >> entry >> field)) throw Error("key-param: expected ENTRY FIELD [TIME]");
+        if (!(words >> t)) t = scene_.timeline.time;
+        key_param(entry, field, t);
+      } else if (v == "delete-key") {
+        delete_keys_at(n.empty() ? scene_.timeline.time : n[0]);
+      } else if (v == "time") {
+        set_time(n[0]);
+      } else if (v == "play") {
+        set_playing(true);
+        if (!playing_) throw Error("play: the timeline has no keys");
+      } else if (v == "pause") {
+        set_playing(false);
+      } else if (v == "fps") {
+        if (!(n[0] > 0)) throw Error("fps must be positive");
+        scene_.timeline.fps = n[0];
+      } else if (v == "loop") {
+        scene_.timeline.loop = c.text == "on";
+      } else if (v == "expect-time") {
+        if (std::abs(scene_.timeline.time - n[0]) > 1e-6)
+          throw Error("expected time " + std::to_string(n[0]) + ", have " + std::to_string(scene_.timeline.time));
       } else if (v == "quit") {
         return 0;
       } else {

@@ -3,8 +3,12 @@
 // and the Scene/History model. Panels are thin: they read the Scene and turn user actions into
 // EditCommands. Scripts (app/script.h) drive the same actions between real frames.
 #include <Eigen/Core>
+#include <array>
 #include <chrono>
+#include <cstdint>
 #include <functional>
+#include <future>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -30,7 +34,7 @@ class Editor {
   void frame();
   bool wants_quit() const { return quit_; }
   // True while something changes on its own (a bind in progress, a drag): keep drawing frames.
-  bool animating() const { return binder_.pending() || drag_ != Drag::None; }
+  bool animating() const { return binder_.pending() || drag_ != Drag::None || playing_; }
 
   // Scripted mode: runs `commands` one per frame (waiting for binds), then returns the exit code.
   int run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path);
@@ -45,7 +49,8 @@ class Editor {
   void open_path(const std::string& path);  // .json scene, or a mesh as a new document
   void export_deformed(const std::string& path);
   void save_scene_as(const std::string& path);
-  void request_screenshot(const std::string& path) { screenshot_path_ = path; }
+  // Captured at the end of the next frame (so a closing dialog is not in the picture).
+  void request_screenshot(const std::string& path) { screenshot_request_ = path; }
   void select(const std::vector<int>& indices, bool add);
   void select_box(float x0, float y0, float x1, float y1, bool add);  // window pixels
   int pick_handle(float x, float y) const;                              // window pixels, -1 = none
@@ -54,6 +59,36 @@ class Editor {
   void frame_all();
   void frame_selection();
   void set_heatmap(bool on) { show_heatmap_ = on; }
+
+  // ---- deformer stack, pick-and-pull, lattices (app/editor_deformers.h builds the new stacks) ----
+  // Installs a new stack through the History (`kind` non-empty + mergeable: one undo step per drag).
+  void execute_stack(std::shared_ptr<const DeformerStack> stack, const std::string& name,
+                     const std::string& kind = "", bool mergeable = false);
+  // Front-most mesh vertex under a window pixel: CPU ray cast against the deformed mesh as shown
+  // (nearest corner of the hit face); -1 = none.
+  int pick_mesh_vertex(float x, float y) const;
+  // Pick-and-pull: `pick` chooses the vertex; `pull` adds a pick entry (vertex, n, k, delta) to the
+  // stack or, while a pull drag is live, replaces that entry's delta (merged into one undo step).
+  void pick_vertex(int vertex);
+  void pull(const Eigen::Vector3d& delta, bool continuing);
+  void set_falloff(int rings, double exponent);
+  // Lattice point `point` of stack entry `entry` by `delta` (mergeable "lattice-point" steps).
+  void move_lattice_point(int entry, int point, const Eigen::Vector3d& delta, bool mergeable);
+
+  // ---- timeline (keys are EditCommands; the current time and playback are view state) ----
+  void set_time(double t);        // evaluates the keyed pose / parameters at t
+  void key_pose(double t);        // key the current cage pose at t
+  void key_param(int entry, const std::string& field, double t);  // key a stack parameter's value
+  void delete_keys_at(double t);  // every track's key at t
+  void set_playing(bool playing);
+
+  // ---- comparison view / 2D view ----
+  // Side-by-side panels with one synchronised camera: "original" (the rest mesh and cage) and/or
+  // coordinate methods on the same posed cage (bound off-thread on first use). Empty = off.
+  void set_comparison(bool original, const std::vector<CoordMethod>& methods);
+  // 2D mode for planar meshes and cages: the camera looks down -z with a 1-degree field of view
+  // (orthographic to within 1e-4 of the view size), orbiting is replaced by panning.
+  void set_view_2d(bool on);
 
  private:
   // per-frame pieces
@@ -68,6 +103,25 @@ class Editor {
   void draw_inspector();
   void draw_status_bar();
   void draw_heatmap_legend();
+  void draw_deformer_panel();
+  void draw_pick_panel();
+  void draw_lattice_overlay();
+  void draw_timeline();
+  void draw_comparison_labels();
+  void draw_comparison(float sx, float sy);
+  struct ComparePanel {
+    std::string label;
+    bool original = false;
+    CoordMethod method = CoordMethod::MeanValue;
+  };
+  std::vector<ComparePanel> compare_panels() const;
+  void advance_playback(double seconds);
+  // Lattice of stack entry `entry` (editor-placed, "fit": "box") and its posed points; false if none.
+  bool lattice_points(int entry, Eigen::MatrixXd& points, std::array<int, 3>& dims) const;
+  int pick_lattice_point(float x, float y) const;
+  bool begin_tool_drag(const glm::vec2& mouse);  // left press in the Pull / Lattice tools
+  void run_deformer_script_command(const ScriptCommand& c);  // add-deformer, set-param, pick, ...
+  Eigen::VectorXd falloff_values() const;  // the pending pick's falloff per vertex
   void draw_file_dialog();
   void draw_popups();
   void capture_screenshot(int fb_width, int fb_height);
@@ -103,6 +157,8 @@ class Editor {
   std::shared_ptr<const CageBinding> shown_binding_;
   Eigen::MatrixXd shown_pose_;
   bool shown_stack_ = false;
+  std::shared_ptr<const DeformerStack> shown_stack_ptr_;
+  std::string shown_falloff_key_;
   int shown_heatmap_column_ = -2;
   std::vector<int> shown_selection_;
   bool positions_dirty_ = true;
@@ -120,14 +176,41 @@ class Editor {
   bool frame_pending_ = false;
   std::vector<std::string> dropped_;
   std::string drop_pending_;  // a mesh file waiting for "open as mesh / cage / pose"
-  std::string screenshot_path_;
+  std::string screenshot_request_, screenshot_path_;
   std::string screenshot_error_;
   std::string status_;
   bool status_is_error_ = false;
   std::string modal_error_;
   double frame_ms_ = 0.0;
 
-  enum class Drag { None, Orbit, Pan, Handles, Box };
+  // comparison / 2D view
+  bool compare_original_ = false;
+  std::vector<CoordMethod> compare_methods_;
+  bool compare_shown_ = false;  // the renderer holds comparison positions (identity W)
+  std::map<int, std::shared_future<std::shared_ptr<const CageBinding>>> compare_bindings_;
+  std::shared_ptr<const Mesh> compare_mesh_, compare_cage_;
+  bool view_2d_ = false;
+  bool comparing() const { return compare_original_ || !compare_methods_.empty(); }
+
+  // timeline
+  bool playing_ = false;
+  std::chrono::steady_clock::time_point last_tick_{};
+  float timeline_h_ = 0.0f;  // height of the timeline strip at the bottom of the view
+
+  // pick-and-pull / lattice editing
+  enum class Tool { Cage, Pull, Lattice };
+  Tool tool_ = Tool::Cage;
+  int pick_vertex_ = -1;       // vertex the next pull starts from
+  int pick_rings_ = 4;         // n
+  float pick_exponent_ = 1.0f; // k
+  bool pick_euclidean_ = false;
+  float pick_radius_ = 0.0f;   // Euclidean mode; 0 = 10% of the mesh diagonal
+  int pull_entry_ = -1;        // stack entry of the live pull, -1 = none
+  Eigen::Vector3d pull_total_ = Eigen::Vector3d::Zero();
+  int lattice_entry_ = -1;     // stack entry whose points are shown/dragged
+  int lattice_point_ = -1;     // selected lattice point
+
+  enum class Drag { None, Orbit, Pan, Handles, Box, Pull, LatticePoint };
   Drag drag_ = Drag::None;
   glm::vec2 press_pos_{0}, last_mouse_{0};
   bool drag_moved_ = false;

@@ -122,6 +122,9 @@ void Editor::draw_ui() {
   draw_inspector();
   draw_status_bar();
   draw_heatmap_legend();
+  draw_lattice_overlay();
+  draw_timeline();
+  draw_comparison_labels();
   draw_file_dialog();
   draw_popups();
 }
@@ -281,6 +284,25 @@ void Editor::draw_inspector() {
       ImGui::PopStyleColor();
       if (ImGui::SmallButton("Retry bind")) have_request_ = false;
     }
+    // Side by side: the original and up to three panels in all, one camera for all of them.
+    ImGui::TextDisabled("Compare side by side");
+    bool original = compare_original_;
+    bool changed = ImGui::Checkbox("original", &original);
+    std::vector<CoordMethod> methods = compare_methods_;
+    for (size_t k = 0; k < std::size(kMethods); ++k) {
+      const MethodInfo& m = kMethods[k];
+      if (k != 2) ImGui::SameLine();  // two rows of three
+      bool on = std::find(methods.begin(), methods.end(), m.method) != methods.end();
+      if (ImGui::Checkbox(coord_method_name(m.method).c_str(), &on)) {
+        changed = true;
+        if (on) methods.push_back(m.method);
+        else methods.erase(std::find(methods.begin(), methods.end(), m.method));
+      }
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.label);
+    }
+    if (changed) attempt([&] { set_comparison(original, methods); });
+    bool flat = view_2d_;
+    if (ImGui::Checkbox("2D view (looking down z)", &flat)) set_view_2d(flat);
   }
 
   // ---- selection ----
@@ -309,6 +331,9 @@ void Editor::draw_inspector() {
     }
   }
 
+  draw_pick_panel();
+  draw_deformer_panel();
+
   // ---- display ----
   if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
     RenderStyle& st = renderer_.style();
@@ -331,7 +356,9 @@ void Editor::draw_inspector() {
       if (scene_.selection.empty()) ImGui::TextDisabled("Select a handle to see its weights");
     }
     if (scene_.stack) {
-      if (ImGui::Checkbox(("Deformer stack: " + file_name(scene_.stack_file)).c_str(), &apply_stack_))
+      const std::string label = scene_.stack_file.empty() ? std::string("Apply deformers")
+                                                          : "Deformer stack: " + file_name(scene_.stack_file);
+      if (ImGui::Checkbox(label.c_str(), &apply_stack_))
         positions_dirty_ = true;
     }
   }

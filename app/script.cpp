@@ -49,6 +49,31 @@ const std::map<std::string, Signature>& signatures() {
       {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},
       {"expect-selected", {Args::Ints, 1, 1, "expect-selected N"}},
+      {"check-gpu", {Args::None, 0, 0, "check-gpu"}},
+      {"add-deformer", {Args::Text, 0, 0, "add-deformer twist|taper|bend|lattice [KEY=VALUE ...]"}},
+      {"set-param", {Args::Text, 0, 0, "set-param INDEX KEY VALUE"}},
+      {"toggle-deformer", {Args::Ints, 1, 1, "toggle-deformer INDEX"}},
+      {"move-deformer", {Args::Ints, 2, 2, "move-deformer FROM TO"}},
+      {"remove-deformer", {Args::Ints, 1, 1, "remove-deformer INDEX"}},
+      {"expect-deformers", {Args::Ints, 1, 1, "expect-deformers N"}},
+      {"tool", {Args::Text, 0, 0, "tool cage|pull|lattice"}},
+      {"pick", {Args::Ints, 1, 1, "pick VERTEX"}},
+      {"pick-at", {Args::Numbers, 2, 2, "pick-at X Y"}},
+      {"pull", {Args::Numbers, 3, 3, "pull DX DY DZ"}},
+      {"set-falloff", {Args::Numbers, 2, 2, "set-falloff N K"}},
+      {"falloff-euclidean", {Args::Numbers, 1, 1, "falloff-euclidean RADIUS (0 = rings)"}},
+      {"move-lattice-point", {Args::Numbers, 4, 5, "move-lattice-point [ENTRY] POINT DX DY DZ"}},
+      {"key-pose", {Args::Numbers, 0, 1, "key-pose [TIME]"}},
+      {"key-param", {Args::Text, 0, 0, "key-param ENTRY FIELD [TIME]"}},
+      {"delete-key", {Args::Numbers, 0, 1, "delete-key [TIME]"}},
+      {"time", {Args::Numbers, 1, 1, "time SECONDS"}},
+      {"expect-time", {Args::Numbers, 1, 1, "expect-time SECONDS"}},
+      {"play", {Args::None, 0, 0, "play"}},
+      {"pause", {Args::None, 0, 0, "pause"}},
+      {"fps", {Args::Numbers, 1, 1, "fps N"}},
+      {"loop", {Args::Text, 0, 0, "loop on|off"}},
+      {"compare", {Args::Text, 0, 0, "compare off | compare [original] METHOD [METHOD ...]"}},
+      {"view-2d", {Args::Text, 0, 0, "view-2d on|off"}},
       {"quit", {Args::None, 0, 0, "quit"}},
   };
   return table;
@@ -97,7 +122,9 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
         const auto e = rest.find_last_not_of(" \t");
         cmd.text = b == std::string::npos ? "" : rest.substr(b, e - b + 1);
         if (cmd.text.empty() && sig.kind == Args::Text) throw usage("missing argument");
-        if (cmd.verb == "heatmap" && cmd.text != "on" && cmd.text != "off") throw usage("expected 'on' or 'off'");
+        if ((cmd.verb == "heatmap" || cmd.verb == "loop" || cmd.verb == "view-2d") && cmd.text != "on" &&
+            cmd.text != "off")
+          throw usage("expected 'on' or 'off'");
         break;
       }
       case Args::Ints:
@@ -113,7 +140,9 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
         for (size_t k = 0; k < args.size(); ++k) {
           double v = 0;
           if (!parse_number(args[k], v)) throw usage("'" + args[k] + "' is not a number");
-          const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0);
+          const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0) ||
+                                    (cmd.verb == "set-falloff" && k == 0) ||
+                                    (cmd.verb == "move-lattice-point" && k + 3 < args.size());
           if (integer_slot && (v != std::floor(v) || v < 0))
             throw usage("'" + args[k] + "' must be a non-negative integer");
           cmd.numbers.push_back(v);

@@ -24,6 +24,25 @@
 //   save-scene PATH
 //   wait N                      render N frames
 //   expect-selected N           fail unless exactly N handles are selected (for tests)
+//   check-gpu                   fail unless the GPU-deformed positions equal the CPU W*C (export)
+//   add-deformer TYPE [K=V ...] twist | taper | bend | lattice, appended to the stack (after the cage);
+//                               values: numbers, true/false, x,y,z vectors, names (axis=z profile=linear
+//                               dims=4,4,4 interpolation=bernstein); unset fields get fitted defaults
+//   set-param I KEY VALUE       one field of deformer I (docs/stack_format.md)
+//   toggle-deformer I | remove-deformer I | move-deformer FROM TO | expect-deformers N
+//   tool cage|pull|lattice      the viewport's left-drag tool
+//   pick V | pick-at X Y        pick-and-pull: choose mesh vertex V (or ray-pick under a window pixel)
+//   pull DX DY DZ               pull the picked vertex by a world vector (one undo step)
+//   set-falloff N K             rings n and exponent k of the next pull
+//   falloff-euclidean R         distance falloff with radius R (0 = back to rings)
+//   move-lattice-point [E] P DX DY DZ   drag lattice point P (of stack entry E, default the last lattice)
+//   key-pose [T]                key the current cage pose at time T (default: the current time)
+//   key-param E FIELD [T]       key the current value of stack entry E's numeric FIELD
+//   delete-key [T]              delete every track's key at T
+//   time T | play | pause | fps N | loop on|off   playback (scripts advance 1/fps per frame)
+//   expect-time T
+//   compare [original] M [M ...] | compare off   side-by-side panels (at most 3), one camera
+//   view-2d on|off              2D view: looking down -z, near-orthographic, pan instead of orbit
 //   quit
 #include <string>
 #include <vector>

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <thread>
 
 #include "core/error.h"
@@ -34,61 +35,116 @@ void parallel_rows(Eigen::Index count, int threads, const Fn& fn) {
 
 // Bernstein lattices use every point for every vertex, so the per-frame sum
 //   x(v) = sum_i Bu_i(v) sum_j Bv_j(v) sum_k Bw_k(v) P_ijk
-// is evaluated for a block of vertices at a time with the point broadcast: plain loops over v that
-// the compiler vectorises (AVX2 clone when the CPU has it).
-__attribute__((always_inline)) inline void bernstein_rows(const double* B, Eigen::Index nv, const std::array<int, 3>& d,
-                                                          const double* P, Eigen::Index v0, Eigen::Index v1, double* out) {
-  constexpr int kBlock = 256;
-  alignas(64) double Z[3][kBlock], Y[3][kBlock], X[3][kBlock];
-  const double* Bw0 = B + static_cast<Eigen::Index>(d[0] + d[1]) * nv;
-  for (Eigen::Index b0 = v0; b0 < v1; b0 += kBlock) {
-    const int n = static_cast<int>(std::min<Eigen::Index>(kBlock, v1 - b0));
-    for (int c = 0; c < 3; ++c) std::fill(X[c], X[c] + n, 0.0);
+// (3 (lmn + lm + l) multiply-adds per vertex instead of 3 lmn plus a #V x lmn matrix read) runs on
+// L vertices at a time: the partial sums of one vertex vector stay in registers and each lattice
+// point is broadcast against them. B is column-major #V x (l + m + n), leading dimension ld.
+template <int L>
+struct DoubleLanes {
+  typedef double D __attribute__((vector_size(8 * L)));
+};
+
+template <int L>
+__attribute__((always_inline)) inline void bernstein_sum(const double* B, Eigen::Index ld, const std::array<int, 3>& d,
+                                                         const double* P, Eigen::Index v0, Eigen::Index v1, double* out) {
+  typedef typename DoubleLanes<L>::D D;
+  const double* Bu = B;
+  const double* Bv = B + static_cast<Eigen::Index>(d[0]) * ld;
+  const double* Bw = B + static_cast<Eigen::Index>(d[0] + d[1]) * ld;
+  Eigen::Index v = v0;
+  for (; v + L <= v1; v += L) {
+    D X0 = {}, X1 = {}, X2 = {};
+    const double* p = P;
     for (int i = 0; i < d[0]; ++i) {
-      for (int c = 0; c < 3; ++c) std::fill(Y[c], Y[c] + n, 0.0);
+      D Y0 = {}, Y1 = {}, Y2 = {};
       for (int j = 0; j < d[1]; ++j) {
-        for (int c = 0; c < 3; ++c) std::fill(Z[c], Z[c] + n, 0.0);
-        const double* p = P + 3 * (static_cast<Eigen::Index>(i * d[1] + j) * d[2]);
+        D Z0 = {}, Z1 = {}, Z2 = {};
         for (int k = 0; k < d[2]; ++k, p += 3) {
-          const double* bw = Bw0 + k * nv + b0;
-          const double px = p[0], py = p[1], pz = p[2];
-          for (int v = 0; v < n; ++v) {
-            Z[0][v] += bw[v] * px;
-            Z[1][v] += bw[v] * py;
-            Z[2][v] += bw[v] * pz;
-          }
+          D w;
+          std::memcpy(&w, Bw + k * ld + v, sizeof(D));
+          Z0 += w * p[0];
+          Z1 += w * p[1];
+          Z2 += w * p[2];
         }
-        const double* bv = B + (d[0] + j) * nv + b0;
-        for (int v = 0; v < n; ++v) {
-          Y[0][v] += bv[v] * Z[0][v];
-          Y[1][v] += bv[v] * Z[1][v];
-          Y[2][v] += bv[v] * Z[2][v];
-        }
+        D bv;
+        std::memcpy(&bv, Bv + j * ld + v, sizeof(D));
+        Y0 += bv * Z0;
+        Y1 += bv * Z1;
+        Y2 += bv * Z2;
       }
-      const double* bu = B + i * nv + b0;
-      for (int v = 0; v < n; ++v) {
-        X[0][v] += bu[v] * Y[0][v];
-        X[1][v] += bu[v] * Y[1][v];
-        X[2][v] += bu[v] * Y[2][v];
-      }
+      D bu;
+      std::memcpy(&bu, Bu + i * ld + v, sizeof(D));
+      X0 += bu * Y0;
+      X1 += bu * Y1;
+      X2 += bu * Y2;
     }
-    for (int c = 0; c < 3; ++c) std::copy(X[c], X[c] + n, out + c * nv + b0);
+    std::memcpy(out + v, &X0, sizeof(D));
+    std::memcpy(out + ld + v, &X1, sizeof(D));
+    std::memcpy(out + 2 * ld + v, &X2, sizeof(D));
+  }
+  for (; v < v1; ++v) {  // tail, same summation order
+    double x[3] = {0, 0, 0};
+    const double* p = P;
+    for (int i = 0; i < d[0]; ++i) {
+      double y[3] = {0, 0, 0};
+      for (int j = 0; j < d[1]; ++j) {
+        double z[3] = {0, 0, 0};
+        for (int k = 0; k < d[2]; ++k, p += 3)
+          for (int c = 0; c < 3; ++c) z[c] += Bw[k * ld + v] * p[c];
+        for (int c = 0; c < 3; ++c) y[c] += Bv[j * ld + v] * z[c];
+      }
+      for (int c = 0; c < 3; ++c) x[c] += Bu[i * ld + v] * y[c];
+    }
+    for (int c = 0; c < 3; ++c) out[c * ld + v] = x[c];
   }
 }
 
-__attribute__((target("avx2,fma"))) void bernstein_rows_avx2(const double* B, Eigen::Index nv, const std::array<int, 3>& d,
-                                                            const double* P, Eigen::Index v0, Eigen::Index v1, double* out) {
-  bernstein_rows(B, nv, d, P, v0, v1, out);
+__attribute__((target("avx512f"))) void bernstein_sum_avx512(const double* B, Eigen::Index ld, const std::array<int, 3>& d,
+                                                             const double* P, Eigen::Index v0, Eigen::Index v1,
+                                                             double* out) {
+  bernstein_sum<8>(B, ld, d, P, v0, v1, out);
+}
+__attribute__((target("avx2,fma"))) void bernstein_sum_avx2(const double* B, Eigen::Index ld, const std::array<int, 3>& d,
+                                                            const double* P, Eigen::Index v0, Eigen::Index v1,
+                                                            double* out) {
+  bernstein_sum<4>(B, ld, d, P, v0, v1, out);
+}
+void bernstein_sum_sse(const double* B, Eigen::Index ld, const std::array<int, 3>& d, const double* P, Eigen::Index v0,
+                       Eigen::Index v1, double* out) {
+  bernstein_sum<2>(B, ld, d, P, v0, v1, out);
 }
 
-void bernstein_rows_default(const double* B, Eigen::Index nv, const std::array<int, 3>& d, const double* P,
-                            Eigen::Index v0, Eigen::Index v1, double* out) {
-  bernstein_rows(B, nv, d, P, v0, v1, out);
+using BernsteinSum = void (*)(const double*, Eigen::Index, const std::array<int, 3>&, const double*, Eigen::Index,
+                              Eigen::Index, double*);
+BernsteinSum bernstein_sum_kernel() {
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  if (!simd_avx2_enabled()) return bernstein_sum_sse;  // also honours set_simd_baseline_only
+  return avx512 ? bernstein_sum_avx512 : bernstein_sum_avx2;
 }
 
-bool cpu_has_avx2_fma() {
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
+// W columns [0, lmn) for rows [begin, end): W(v, (i m + j) n + k) = (Bu_i Bv_j)(v) Bw_k(v), written in
+// vertex blocks that keep the row products in L1 while every column segment is streamed once.
+// The last four columns get (x, y, z, 1) for outside points and 0 inside.
+void fill_bernstein_columns(const double* B, Eigen::Index nv, const std::array<int, 3>& d, const Eigen::MatrixXd& V,
+                            const std::vector<char>& is_out, Eigen::Index begin, Eigen::Index end, double* W) {
+  constexpr Eigen::Index kBlock = 512;
+  alignas(64) double uv[kBlock];
+  for (Eigen::Index b0 = begin; b0 < end; b0 += kBlock) {
+    const Eigen::Index n = std::min(kBlock, end - b0);
+    double* col = W + b0;
+    for (int i = 0; i < d[0]; ++i) {
+      const double* bu = B + i * nv + b0;
+      for (int j = 0; j < d[1]; ++j) {
+        const double* bv = B + (d[0] + j) * nv + b0;
+        for (Eigen::Index v = 0; v < n; ++v) uv[v] = bu[v] * bv[v];
+        for (int k = 0; k < d[2]; ++k, col += nv) {
+          const double* bw = B + (d[0] + d[1] + k) * nv + b0;
+          for (Eigen::Index v = 0; v < n; ++v) col[v] = uv[v] * bw[v];
+        }
+      }
+    }
+    for (int c = 0; c < 4; ++c, col += nv)
+      for (Eigen::Index v = 0; v < n; ++v) col[v] = is_out[b0 + v] ? (c < 3 ? V(b0 + v, c) : 1.0) : 0.0;
+  }
 }
 
 }  // namespace
@@ -232,64 +288,59 @@ LatticeBinding bind_lattice(const Eigen::MatrixXd& V, const Lattice& lattice, co
   }
   const int stride = b.span[0] + b.span[1] + b.span[2];
   b.first.assign(static_cast<size_t>(nv) * 3, -1);
-  b.basis.assign(static_cast<size_t>(nv) * stride, 0.0);
+  // Bernstein: basis-major (an uninitialised Eigen matrix, so the threads below do the first touch).
+  if (dense)
+    b.basis_by_function.resize(nv, stride);
+  else
+    b.basis.assign(static_cast<size_t>(nv) * stride, 0.0);
   const double tol = 1e-12;
   std::vector<char> is_out(static_cast<size_t>(nv), 0);
   parallel_rows(nv, options.threads, [&](Eigen::Index begin, Eigen::Index end) {
+    double w[3 * 64];  // Bernstein: l + m + n values per point (a heap buffer for longer axes)
+    std::vector<double> wide;
+    double* values = w;
+    if (stride > 3 * 64) {
+      wide.resize(static_cast<size_t>(stride));
+      values = wide.data();
+    }
     for (Eigen::Index v = begin; v < end; ++v) {
       const Eigen::Vector3d st = lattice.local(V.row(v).transpose());
-      if ((st.array() < -tol).any() || (st.array() > 1 + tol).any()) {
-        is_out[v] = 1;
+      const bool out = (st.array() < -tol).any() || (st.array() > 1 + tol).any();
+      if (out) is_out[v] = 1;
+      if (dense) {
+        if (out) {
+          for (int f = 0; f < stride; ++f) b.basis_by_function(v, f) = 0.0;
+          continue;
+        }
+        double* wa = values;
+        for (int a = 0; a < 3; ++a) {
+          lattice_basis(lattice.interpolation, lattice.dims[a], st[a], b.first[3 * v + a], wa);
+          wa += b.span[a];
+        }
+        for (int f = 0; f < stride; ++f) b.basis_by_function(v, f) = values[f];
         continue;
       }
-      double* w = &b.basis[static_cast<size_t>(v) * stride];
+      if (out) continue;
+      double* wa = &b.basis[static_cast<size_t>(v) * stride];
       for (int a = 0; a < 3; ++a) {
-        lattice_basis(lattice.interpolation, lattice.dims[a], st[a], b.first[3 * v + a], w);
-        w += b.span[a];
+        lattice_basis(lattice.interpolation, lattice.dims[a], st[a], b.first[3 * v + a], wa);
+        wa += b.span[a];
       }
     }
   });
   for (Eigen::Index v = 0; v < nv; ++v)
     if (is_out[v]) b.outside.push_back(static_cast<int>(v));
-  if (lattice.interpolation == LatticeInterpolation::Bernstein) {
-    b.basis_by_function.resize(static_cast<size_t>(nv) * stride);
-    parallel_rows(nv, options.threads, [&](Eigen::Index begin, Eigen::Index end) {
-      for (int f = 0; f < stride; ++f)
-        for (Eigen::Index v = begin; v < end; ++v)
-          b.basis_by_function[static_cast<size_t>(f) * nv + v] = b.basis[static_cast<size_t>(v) * stride + f];
-    });
-  }
   b.outside_rest.resize(static_cast<Eigen::Index>(b.outside.size()), 3);
   for (size_t o = 0; o < b.outside.size(); ++o) b.outside_rest.row(o) = V.row(b.outside[o]);
   if (!options.build_weight_matrix) return b;
 
   const std::array<int, 3>& d = lattice.dims;
   if (dense) {
-    // Bernstein rows are full: fill column by column as products of per-axis basis columns.
-    Eigen::MatrixXd Bu(nv, d[0]), Bv(nv, d[1]), Bw(nv, d[2]);
-    for (Eigen::Index v = 0; v < nv; ++v) {
-      const double* w = &b.basis[static_cast<size_t>(v) * stride];
-      for (int i = 0; i < d[0]; ++i) Bu(v, i) = w[i];
-      for (int j = 0; j < d[1]; ++j) Bv(v, j) = w[d[0] + j];
-      for (int k = 0; k < d[2]; ++k) Bw(v, k) = w[d[0] + d[1] + k];
-    }
+    // Bernstein rows are full: each W column is a product of three per-axis basis columns.
     Eigen::MatrixXd W(nv, np + 4);
     parallel_rows(nv, options.threads, [&](Eigen::Index begin, Eigen::Index end) {
-      const Eigen::Index len = end - begin;
-      Eigen::VectorXd uv(len);
-      for (int i = 0; i < d[0]; ++i)
-        for (int j = 0; j < d[1]; ++j) {
-          uv = Bu.col(i).segment(begin, len).cwiseProduct(Bv.col(j).segment(begin, len));
-          for (int k = 0; k < d[2]; ++k)
-            W.col(lattice.index(i, j, k)).segment(begin, len) = uv.cwiseProduct(Bw.col(k).segment(begin, len));
-        }
+      fill_bernstein_columns(b.basis_by_function.data(), nv, d, V, is_out, begin, end, W.data());
     });
-    W.rightCols(4).setZero();
-    for (size_t o = 0; o < b.outside.size(); ++o) {
-      const int v = b.outside[o];
-      W.block(v, np, 1, 3) = V.row(v);
-      W(v, np + 3) = 1.0;
-    }
     b.W = WeightMatrix::from_dense(std::move(W));
     return b;
   }
@@ -363,11 +414,10 @@ void LatticeBinding::deform(const Eigen::MatrixXd& P, Eigen::MatrixXd& out) cons
   out.resize(nv, 3);
   const int stride = span[0] + span[1] + span[2];
   const int d1 = lattice.dims[1], d2 = lattice.dims[2];
-  if (!basis_by_function.empty()) {
-    const bool avx2 = cpu_has_avx2_fma();
+  if (basis_by_function.size() > 0) {
+    const BernsteinSum kernel = bernstein_sum_kernel();
     parallel_rows(nv, 0, [&](Eigen::Index begin, Eigen::Index end) {
-      (avx2 ? bernstein_rows_avx2 : bernstein_rows_default)(basis_by_function.data(), nv, lattice.dims, Pr.data(),
-                                                            begin, end, out.data());
+      kernel(basis_by_function.data(), nv, lattice.dims, Pr.data(), begin, end, out.data());
     });
     for (size_t o = 0; o < outside.size(); ++o) out.row(outside[o]) = outside_rest.row(o);
     return;

@@ -62,10 +62,12 @@ struct LatticeBinding {
   Lattice lattice;
   std::array<int, 3> span{};        // basis functions per axis that can be non-zero at a point
   std::vector<int> first;           // #V x 3: first basis index per axis (-1 = outside)
-  std::vector<double> basis;        // #V x (span0 + span1 + span2)
-  // Bernstein only: the same basis values stored basis-major ((axis offset + i) * #V + v) so that the
-  // per-frame evaluation runs over many vertices at once (SIMD).
-  std::vector<double> basis_by_function;
+  // Trilinear / B-spline: #V x (span0 + span1 + span2) values, vertex-major (empty for Bernstein).
+  std::vector<double> basis;
+  // Bernstein only (empty otherwise): #V x (l + m + n), column f = basis function f (u functions,
+  // then v, then w) over all vertices, zero for outside points. Basis-major so that the W fill and the
+  // per-frame sum run over many vertices at once (SIMD).
+  Eigen::MatrixXd basis_by_function;
   Eigen::MatrixXd outside_rest;     // rest positions of outside points, in `outside` order
   std::vector<int> outside;         // indices of points outside the lattice
   WeightMatrix W;                   // #V x (num_points + 4); dense for Bernstein, sparse otherwise

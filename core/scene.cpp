@@ -1,6 +1,8 @@
 #include "core/scene.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -103,6 +105,76 @@ Eigen::MatrixXd load_pose(const std::string& path, const Mesh& cage) {
   return pose.V;
 }
 
+// The editor's part of "animation" (cage_pose keys, fps, loop) and "stack_keys"; the rest is kept as text.
+static void read_timeline(const SceneReader& r, const json& doc, Scene& scene) {
+  SceneTimeline& tl = scene.timeline;
+  const json a = doc.contains("animation") ? doc["animation"] : json::object();
+  if (!a.is_object()) r.fail("\"animation\" must be an object");
+  if (doc.contains("animation")) tl.other_animation = a.dump();
+  if (a.contains("fps")) tl.fps = r.number(a["fps"], "animation.fps");
+  if (!(tl.fps > 0)) r.fail("animation.fps must be positive");
+  if (a.contains("loop")) {
+    if (!a["loop"].is_boolean()) r.fail("animation.loop must be true or false");
+    tl.loop = a["loop"].get<bool>();
+  }
+  if (a.contains("cage_pose")) {
+    if (!scene.cage) r.fail("animation.cage_pose needs a \"cage\"");
+    const json& track = a["cage_pose"];
+    const json& keys = track.is_object() ? track.value("keys", json::array()) : track;
+    if (!keys.is_array()) r.fail("animation.cage_pose: expected a list of keys");
+    Interpolation fallback = Interpolation::Linear;
+    try {
+      if (track.is_object() && track.contains("interpolation"))
+        fallback = parse_interpolation(track["interpolation"].get<std::string>(), "animation.cage_pose");
+      KeyframeTrack pose("animation.cage_pose", r.scene_path);
+      for (size_t k = 0; k < keys.size(); ++k) {
+        const json& key = keys[k];
+        const std::string where = "animation.cage_pose key " + std::to_string(k + 1);
+        if (!key.is_object() || !key.contains("time") || !key.contains("pose"))
+          r.fail(where + ": expected {\"time\": t, \"pose\": ...}");
+        const double t = r.number(key["time"], where + ".time");
+        Eigen::MatrixXd value;
+        const json& v = key["pose"];
+        if (v.is_string() && v.get<std::string>() == "rest") value = scene.cage->V;
+        else if (v.is_string() && v.get<std::string>() == "scene") value = scene.posed_cage;
+        else if (v.is_string()) value = load_pose(r.resolve(v, "pose"), *scene.cage);
+        else value = r.points(v, where + ".pose");
+        if (value.rows() != scene.cage->V.rows())
+          r.fail(where + ": pose has " + std::to_string(value.rows()) + " vertices but the cage has " +
+                 std::to_string(scene.cage->V.rows()));
+        const Interpolation interpolation =
+            key.contains("interpolation") ? parse_interpolation(key["interpolation"].get<std::string>(), where) : fallback;
+        pose.add_key(t, value, interpolation);
+      }
+      if (!pose.empty()) pose.validate();
+      tl.pose = pose;
+    } catch (const json::exception& e) {
+      r.fail(std::string("animation.cage_pose: ") + e.what());
+    } catch (const Error& e) {
+      r.fail(e.what());
+    }
+  }
+  if (doc.contains("stack_keys")) {
+    const json& sk = doc["stack_keys"];
+    if (!sk.is_object()) r.fail("\"stack_keys\" must be an object of \"ENTRY.FIELD\": [keys]");
+    for (auto it = sk.begin(); it != sk.end(); ++it) {
+      KeyframeTrack track("stack_keys." + it.key(), r.scene_path);
+      if (!it.value().is_array()) r.fail("stack_keys." + it.key() + ": expected a list of keys");
+      for (const json& key : it.value()) {
+        if (!key.is_object() || !key.contains("time") || !key.contains("value"))
+          r.fail("stack_keys." + it.key() + ": expected {\"time\": t, \"value\": v} keys");
+        track.add_scalar_key(r.number(key["time"], "stack_keys time"), r.number(key["value"], "stack_keys value"));
+      }
+      try {
+        track.validate();
+      } catch (const Error& e) {
+        r.fail(e.what());
+      }
+      tl.params[it.key()] = track;
+    }
+  }
+}
+
 Scene load_scene(const std::string& path) {
   SceneReader r{path, fs::absolute(fs::path(path)).parent_path()};
   std::ifstream in(path, std::ios::binary);
@@ -117,7 +189,7 @@ Scene load_scene(const std::string& path) {
   }
   if (!doc.is_object()) r.fail("a scene must be a JSON object");
   static const char* known[] = {"mesh", "cage", "pose", "posed_cage", "coords", "bind", "camera", "stack",
-                                "animation"};  // "animation": read by export-anim (docs/animation_format.md)
+                                "animation", "stack_keys"};  // "animation": read by export-anim (docs/animation_format.md)
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it.key() == k; }) ==
         std::end(known))
@@ -214,7 +286,14 @@ Scene load_scene(const std::string& path) {
     scene.camera_from_file = true;
   }
 
-  if (doc.contains("stack")) {
+  if (doc.contains("stack") && doc["stack"].is_object()) {
+    // Inline stack (what the editor saves after editing deformers); paths in it are relative to the scene.
+    try {
+      scene.stack = std::make_shared<const DeformerStack>(DeformerStack::parse(doc["stack"].dump(), path));
+    } catch (const Error& e) {
+      r.fail(e.what());
+    }
+  } else if (doc.contains("stack")) {
     scene.stack_file = r.resolve(doc["stack"], "stack");
     try {
       scene.stack = std::make_shared<const DeformerStack>(DeformerStack::load(scene.stack_file));
@@ -222,6 +301,7 @@ Scene load_scene(const std::string& path) {
       r.fail(e.what());
     }
   }
+  if (doc.contains("animation") || doc.contains("stack_keys")) read_timeline(r, doc, scene);
   return scene;
 }
 
@@ -274,11 +354,115 @@ std::string scene_to_json(const Scene& scene, const std::string& scene_path) {
                    {"pitch", scene.camera.pitch},
                    {"distance", scene.camera.distance},
                    {"fov", scene.camera.fov}};
-  if (!scene.stack_file.empty()) doc["stack"] = relative_to(scene.stack_file, dir);
+  if (!scene.stack_file.empty()) {
+    doc["stack"] = relative_to(scene.stack_file, dir);
+  } else if (scene.stack && scene.stack->size() > 0) {
+    doc["stack"] = json::parse(scene.stack->to_json_text());  // edited in the editor: saved inline
+  }
+  const SceneTimeline& tl = scene.timeline;
+  json animation = tl.other_animation.empty() ? json::object() : json::parse(tl.other_animation);
+  animation.erase("cage_pose");
+  if (!tl.pose.empty() && scene.cage) {
+    json keys = json::array();
+    for (const Keyframe& k : tl.pose.keys())
+      keys.push_back({{"time", k.time}, {"pose", points_json(k.value)}, {"interpolation", interpolation_name(k.interpolation)}});
+    animation["cage_pose"] = {{"keys", keys}};
+  }
+  if (!animation.empty() || tl.has_keys()) {
+    animation["fps"] = tl.fps;
+    animation["loop"] = tl.loop;
+    doc["animation"] = animation;
+  }
+  if (!tl.params.empty()) {
+    json sk = json::object();
+    for (const auto& [name, track] : tl.params) {
+      json keys = json::array();
+      for (const Keyframe& k : track.keys()) keys.push_back({{"time", k.time}, {"value", k.value(0, 0)}});
+      sk[name] = keys;
+    }
+    doc["stack_keys"] = sk;
+  }
   return doc.dump(2) + "\n";
 }
 
 void save_scene(const Scene& scene, const std::string& path) { write_file_atomic(path, scene_to_json(scene, path)); }
+
+bool SceneTimeline::has_keys() const {
+  if (!pose.empty()) return true;
+  for (const auto& [name, track] : params)
+    if (!track.empty()) return true;
+  return false;
+}
+
+double SceneTimeline::end_time() const {
+  double end = pose.empty() ? 0.0 : pose.end_time();
+  for (const auto& [name, track] : params)
+    if (!track.empty()) end = std::max(end, track.end_time());
+  return end;
+}
+
+KeyframeTrack with_key(const KeyframeTrack& track, double t, const Eigen::MatrixXd& value, Interpolation interpolation) {
+  if (!std::isfinite(t)) throw Error(track.source(), "track '" + track.name() + "': key time must be finite");
+  KeyframeTrack out(track.name(), track.source());
+  bool placed = false;
+  for (const Keyframe& k : track.keys()) {
+    if (!placed && std::abs(k.time - t) <= 1e-9) {
+      out.add_key(t, value, interpolation);
+      placed = true;
+      continue;
+    }
+    if (!placed && k.time > t) {
+      out.add_key(t, value, interpolation);
+      placed = true;
+    }
+    out.add_key(k.time, k.value, k.interpolation);
+  }
+  if (!placed) out.add_key(t, value, interpolation);
+  out.validate();
+  return out;
+}
+
+KeyframeTrack without_key(const KeyframeTrack& track, double t) {
+  KeyframeTrack out(track.name(), track.source());
+  for (const Keyframe& k : track.keys())
+    if (std::abs(k.time - t) > 1e-9) out.add_key(k.time, k.value, k.interpolation);
+  return out;
+}
+
+bool apply_timeline(Scene& scene) {
+  const SceneTimeline& tl = scene.timeline;
+  bool changed = false;
+  if (!tl.pose.empty() && scene.cage && tl.pose.rows() == scene.cage->V.rows() && tl.pose.cols() == 3) {
+    Eigen::MatrixXd pose = tl.pose.evaluate(tl.time, tl.loop);
+    if (pose != scene.posed_cage) {
+      scene.posed_cage = std::move(pose);
+      changed = true;
+    }
+  }
+  if (!tl.params.empty() && scene.stack) {
+    json doc = json::parse(scene.stack->to_json_text());
+    json& list = doc["deformers"];
+    bool stack_changed = false;
+    for (const auto& [name, track] : tl.params) {
+      const auto dot = name.find('.');
+      if (track.empty() || dot == std::string::npos) continue;
+      const int entry = std::atoi(name.substr(0, dot).c_str());
+      const std::string field = name.substr(dot + 1);
+      if (entry < 0 || entry >= int(list.size())) continue;
+      const double value = track.evaluate_scalar(tl.time, tl.loop);
+      json& e = list[size_t(entry)];
+      if (!e.contains(field) || !e[field].is_number() || e[field].get<double>() != value) {
+        e[field] = value;
+        stack_changed = true;
+      }
+    }
+    if (stack_changed) {
+      scene.stack = std::make_shared<const DeformerStack>(DeformerStack::parse(doc.dump(), scene.stack->path()));
+      changed = true;
+    }
+  }
+  return changed;
+}
 
 void bind_scene(Scene& scene, const ProgressFn& progress) {
   if (!scene.mesh) throw Error("scene has no mesh");

@@ -9,16 +9,18 @@
 //    "pose": "creature_cage_posed.obj"  |  "posed_cage": [[x,y,z], ...],
 //    "coords": "mvc", "bind": {"grid": 64},
 //    "camera": {"target": [x,y,z], "yaw": deg, "pitch": deg, "distance": d, "fov": deg},
-//    "stack": "deformers.json"}
+//    "stack": "deformers.json"  |  "stack": {"deformers": [...]} (inline, docs/stack_format.md)}
 // Only "mesh" is required. A generated cage (no file) is stored inline as
 //   "cage": {"vertices": [[x,y,z], ...], "faces": [[i,j,k,l], ...]}  (0-based indices).
 #include <Eigen/Core>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/cage_binding.h"
 #include "core/deformer_stack.h"
+#include "core/keyframe_track.h"
 #include "core/mesh.h"
 
 namespace cw {
@@ -30,6 +32,27 @@ struct CameraParams {
   double distance = 3.0;  // from target, world units
   double fov = 45.0;      // vertical field of view, degrees
 };
+
+// The editor's timeline: keys on the cage pose and on deformer-stack parameters. Saved in the scene's
+// "animation" section as "cage_pose" (docs/animation_format.md; inline poses) plus "fps"/"loop", and
+// parameter keys as "stack_keys": {"ENTRY.FIELD": [{"time": t, "value": v}, ...]} (ENTRY 0-based in
+// "stack"). Other fields of a loaded "animation" section (lattice, skeleton, ...) are kept as they were.
+struct SceneTimeline {
+  double time = 0.0;  // current time, seconds (not saved)
+  double fps = 24.0;
+  bool loop = false;
+  KeyframeTrack pose{"animation.cage_pose"};
+  std::map<std::string, KeyframeTrack> params;  // "ENTRY.FIELD" -> 1x1 keys
+  std::string other_animation;                  // the loaded "animation" JSON text ("" = none)
+  bool has_keys() const;
+  double end_time() const;  // latest key of any track (0 without keys)
+};
+
+// A copy of `track` with a key of `value` at time t (replacing a key at the same time, 1e-9 s).
+KeyframeTrack with_key(const KeyframeTrack& track, double t, const Eigen::MatrixXd& value,
+                       Interpolation interpolation = Interpolation::Linear);
+// A copy without the key at time t (unchanged when there is none).
+KeyframeTrack without_key(const KeyframeTrack& track, double t);
 
 // The inputs a binding was computed from; the binding is usable while mesh and cage are the same.
 struct BindInputs {
@@ -51,9 +74,10 @@ struct Scene {
   BindOptions bind_options;
   CameraParams camera;
   bool camera_from_file = false;     // false: the editor frames the mesh on open
-  std::string stack_file;            // absolute path of an optional deformer stack ("" = none)
+  std::string stack_file;            // absolute path of the stack file ("" = none, or edited: saved inline)
   std::shared_ptr<const DeformerStack> stack;
   std::vector<int> selection;        // selected cage vertices (ascending, unique)
+  SceneTimeline timeline;
 
   std::shared_ptr<const CageBinding> binding;  // latest successful binding (may be for an older method)
   BindInputs binding_inputs;                   // what `binding` was computed from
@@ -85,6 +109,11 @@ std::string scene_to_json(const Scene& scene, const std::string& scene_path);
 
 // Writes the scene atomically (old file untouched on failure); the posed cage goes inline.
 void save_scene(const Scene& scene, const std::string& path);
+
+// Sets the posed cage and the keyed stack parameters to their values at scene.timeline.time (tracks of
+// a wrong shape for the current cage, or naming a missing stack entry, are skipped). Returns true when
+// something changed. Throws cw::Error when a keyed value makes the stack invalid.
+bool apply_timeline(Scene& scene);
 
 // Synchronous bind of the scene's mesh to its cage with its method (the editor binds on a worker
 // thread; scripts and tests use this). Sets binding and binding_inputs; throws cw::Error on failure

@@ -137,9 +137,16 @@ WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
   WeightMatrix m;
   m.sparse_ = false;
   m.D_ = std::move(W);
-  m.Df_.resize(static_cast<size_t>(m.D_.size()));
-  for (Eigen::Index k = 0; k < m.D_.size(); ++k) m.Df_[k] = static_cast<float>(m.D_.data()[k]);
-  m.row_sums_ = m.D_.rowwise().sum();
+  // Float copy and row sums over row blocks in parallel: for a 100k x 129 matrix this pass is as
+  // costly as many binds themselves, mostly first-touch page faults on the fresh float buffer.
+  const Eigen::Index rows = m.D_.rows(), cols = m.D_.cols();
+  m.Df_.resize(m.D_.size());
+  m.row_sums_.resize(rows);
+  split_rows(rows, static_cast<double>(m.D_.size()), [&m, rows, cols](Eigen::Index b, Eigen::Index e) {
+    for (Eigen::Index j = 0; j < cols; ++j)
+      for (Eigen::Index i = b; i < e; ++i) m.Df_[j * rows + i] = static_cast<float>(m.D_(i, j));
+    m.row_sums_.segment(b, e - b) = m.D_.middleRows(b, e - b).rowwise().sum();
+  });
   return m;
 }
 

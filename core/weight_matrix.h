@@ -47,7 +47,7 @@ class WeightMatrix {
   bool sparse_ = false;
   Eigen::MatrixXd D_;
   SparseRowMatrix S_;
-  std::vector<float> Df_;         // column-major float copy of D_ (dense only)
+  Eigen::VectorXf Df_;            // column-major float copy of D_ (dense only; uninitialised on resize)
   Eigen::VectorXd row_sums_;      // D_ row sums (dense only), for the centroid shift in apply
 };
 

@@ -503,7 +503,10 @@ struct Renderer::Impl {
     glDrawArraysInstanced(GL_TRIANGLE_STRIP, 0, 4, cage_vertices);
   }
 
-  void draw(const Camera& camera, int width, int height) {
+  void draw(const Camera& camera, int width, int height) { draw(camera, 0, 0, width, height, false); }
+  // Into the sub-rectangle (x, y, width, height) of the bound framebuffer (GL pixels, origin bottom-left);
+  // `scissored` keeps the clear and every draw inside it (side-by-side views).
+  void draw(const Camera& camera, int x, int y, int width, int height, bool scissored) {
     update_deformation();
     update_handle_states();
     const float aspect = static_cast<float>(width) / static_cast<float>(std::max(height, 1));
@@ -512,8 +515,13 @@ struct Renderer::Impl {
     const glm::mat4 view_projection = projection * view;
     const float scale = style.pixel_scale;
 
-    glViewport(0, 0, width, height);
-    glDisable(GL_SCISSOR_TEST);
+    glViewport(x, y, width, height);
+    if (scissored) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(x, y, width, height);
+    } else {
+      glDisable(GL_SCISSOR_TEST);
+    }
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
@@ -816,6 +824,11 @@ RenderStyle& Renderer::style() { return impl_->style; }
 const RenderStyle& Renderer::style() const { return impl_->style; }
 
 void Renderer::draw(const Camera& camera, int width, int height) { impl_->draw(camera, width, height); }
+
+void Renderer::draw(const Camera& camera, int x, int y, int width, int height) {
+  impl_->draw(camera, x, y, width, height, true);
+  glDisable(GL_SCISSOR_TEST);
+}
 
 void Renderer::render_offscreen(const Camera& camera, int width, int height) {
   auto& r = *impl_;

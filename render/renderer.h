@@ -106,6 +106,9 @@ class Renderer {
   // currently bound framebuffer (0 = the window), viewport (0, 0, width, height) in pixels.
   // Leaves program 0, vertex array 0, blending off and depth test on (ImGui sets its own state).
   void draw(const Camera& camera, int width, int height);
+  // Same into the viewport (x, y, width, height) of the bound framebuffer (GL pixels, origin at the
+  // bottom left); clear and drawing stay inside it (scissor), e.g. for side-by-side comparison views.
+  void draw(const Camera& camera, int x, int y, int width, int height);
   // Draws into an internal framebuffer object (colour + depth, 4x MSAA resolved; fixed so output
   // is deterministic) and reads the pixels back. Leaves framebuffer 0 bound afterwards.
   Image render_image(const Camera& camera, int width, int height);

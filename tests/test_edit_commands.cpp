@@ -257,3 +257,94 @@ TEST(Script, ErrorsNameFileAndLine) {
   expect("click 1 2 ctrl\n", "modifier");
   EXPECT_THROW(cw::app::parse_script("/nonexistent/script.txt"), cw::Error);
 }
+
+// ---- background binding (the editor binds off the UI thread) ----
+
+#include <chrono>
+#include <thread>
+
+#include "app/editor_binder.h"
+
+namespace {
+
+// A small closed mesh inside a box cage: an octahedron.
+cw::Scene bindable_scene() {
+  cw::Scene s;
+  auto mesh = std::make_shared<cw::Mesh>();
+  mesh->V.resize(6, 3);
+  mesh->V << 0.5, 0, 0, -0.5, 0, 0, 0, 0.5, 0, 0, -0.5, 0, 0, 0, 0.5, 0, 0, -0.5;
+  mesh->F = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  s.mesh = mesh;
+  s.cage = std::make_shared<const cw::Mesh>(
+      cw::make_box_cage(Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1)), 2, 0.0));
+  s.posed_cage = s.cage->V;
+  return s;
+}
+
+std::optional<cw::app::BackgroundBinder::Result> wait_for(cw::app::BackgroundBinder& binder) {
+  for (int k = 0; k < 2000; ++k) {
+    if (auto r = binder.poll()) return r;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+TEST(BackgroundBinder, DeliversTheSameBindingAsASynchronousBind) {
+  cw::Scene s = bindable_scene();
+  cw::app::BackgroundBinder binder;
+  binder.start(s.current_bind_inputs());
+  EXPECT_TRUE(binder.pending());
+  auto r = wait_for(binder);
+  ASSERT_TRUE(r.has_value());
+  ASSERT_TRUE(r->binding) << r->error;
+  EXPECT_FALSE(binder.pending());
+  EXPECT_FALSE(binder.poll().has_value()) << "a result is handed back once";
+  EXPECT_TRUE(r->inputs.same_as(s.current_bind_inputs()));
+  cw::Scene sync = s;
+  cw::bind_scene(sync);
+  EXPECT_TRUE(r->binding->W.to_dense().isApprox(sync.binding->W.to_dense(), 1e-12));
+  // The bound deformation reproduces the rest mesh (linear precision of cage coordinates).
+  EXPECT_LT((r->binding->deform(s.posed_cage) - s.mesh->V).cwiseAbs().maxCoeff(), 1e-6);
+}
+
+TEST(BackgroundBinder, ANewStartSupersedesTheRunningBind) {
+  cw::Scene s = bindable_scene();
+  cw::app::BackgroundBinder binder;
+  binder.start(s.current_bind_inputs());
+  s.method = cw::CoordMethod::Green;  // the user picks another method before the first bind is done
+  binder.start(s.current_bind_inputs());
+  auto r = wait_for(binder);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(r->inputs.method, cw::CoordMethod::Green) << "only the newest request is delivered";
+  EXPECT_FALSE(binder.poll().has_value());
+}
+
+TEST(BackgroundBinder, FailuresComeBackAsMessages) {
+  cw::Scene s = bindable_scene();
+  s.method = cw::CoordMethod::MeanValue2D;  // needs a planar cage: a clear error, not a crash
+  cw::app::BackgroundBinder binder;
+  binder.start(s.current_bind_inputs());
+  auto r = wait_for(binder);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->binding);
+  EXPECT_FALSE(r->cancelled);
+  EXPECT_FALSE(r->error.empty());
+  cw::BindInputs no_cage = s.current_bind_inputs();
+  no_cage.cage.reset();
+  binder.start(no_cage);
+  r = wait_for(binder);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_NE(r->error.find("no cage"), std::string::npos) << r->error;
+}
+
+TEST(BackgroundBinder, DestructionWhileBindingJoinsCleanly) {
+  cw::Scene s = bindable_scene();
+  for (int k = 0; k < 3; ++k) {
+    cw::app::BackgroundBinder binder;
+    binder.start(s.current_bind_inputs());
+    binder.cancel();
+    EXPECT_FALSE(binder.busy());
+  }  // each destructor cancels and joins its worker
+}

@@ -64,12 +64,20 @@ struct EditorRun {
   std::string stderr_text;
 };
 
-const char* const kXvfb = "xvfb-run -a -s \"-screen 0 1280x800x24\" ";
+// xvfb-run -a picks a free display number starting at -n; ctest runs these tests in parallel, so
+// each process starts its search at a different number to avoid racing for the same display.
+std::string xvfb_prefix() {
+  return "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s \"-screen 0 1280x800x24\" ";
+}
 
-// Runs the editor (by default under a virtual X server); stderr is captured.
-EditorRun run_editor(const std::string& args, const fs::path& dir, const std::string& prefix = kXvfb) {
+// Runs the editor (by default under a virtual X server); stderr is captured. Under the sanitizer
+// build, leak checking is off for the editor process only: the X11/Mesa driver stack allocates
+// process-lifetime objects that LeakSanitizer would report (the unit tests keep leak checking).
+EditorRun run_editor(const std::string& args, const fs::path& dir, const std::string& prefix = xvfb_prefix()) {
   const fs::path err = dir / "stderr.txt";
-  const std::string cmd = prefix + "\"" +
+  const char* asan = std::getenv("ASAN_OPTIONS");
+  const std::string env = "env ASAN_OPTIONS=\"" + std::string(asan ? asan : "") + ":detect_leaks=0\" ";
+  const std::string cmd = env + prefix + "\"" +
                           CAGEWARP_BINARY + "\" " + args + " > \"" + (dir / "stdout.txt").string() + "\" 2> \"" +
                           err.string() + "\"";
   const int status = std::system(cmd.c_str());
@@ -139,6 +147,7 @@ TEST_F(EditorScript, DragExportUndoThroughTheRealWindow) {
          << "expect-selected 3\n"
          << "heatmap on\n"
          << "drag " << drag.x() << " " << drag.y() << " " << drag.z() << "\n"
+         << "check-gpu\n"
          << "export " << moved.string() << "\n"
          << "export " << moved_obj.string() << "\n"
          << "screenshot " << shot.string() << "\n"

@@ -168,6 +168,72 @@ TEST(FfdLattice, BernsteinMatchesSederbergParrySum) {
   EXPECT_LT((b.W.apply(b.controls(P)) - d).cwiseAbs().maxCoeff(), 1e-5);
 }
 
+// The Bernstein bind fills W from per-axis basis columns and deform() runs SIMD kernels over vertex
+// blocks on several threads: check both against the textbook tensor-product formula entry by entry,
+// on a rotated lattice with points outside, a vertex count that is no multiple of any SIMD width and
+// large enough for the threaded path, with the wide (AVX2/AVX-512) and the baseline (SSE2) kernels.
+TEST(FfdLattice, BernsteinBindAndDeformMatchReferenceFormula) {
+  Lattice L;
+  L.dims = {5, 4, 6};
+  L.interpolation = LatticeInterpolation::Bernstein;
+  L.origin = Eigen::Vector3d(-0.5, 0.2, 0.1);
+  L.rotation = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  L.size = Eigen::Vector3d(1.5, 1.0, 2.0);
+  const Eigen::MatrixXd U = random_points(5003, Eigen::Vector3d::Constant(-0.1), Eigen::Vector3d::Constant(1.1), 11);
+  Eigen::MatrixXd V(U.rows(), 3);  // lattice coordinates -> world, about 1 in 2 points outside
+  for (int v = 0; v < U.rows(); ++v)
+    V.row(v) = (L.origin + L.rotation * U.row(v).transpose().cwiseProduct(L.size)).transpose();
+  const LatticeBinding b = bind_lattice(V, L);
+  const int np = L.num_points();
+  ASSERT_EQ(b.W.cols(), np + 4);
+  ASSERT_FALSE(b.W.is_sparse());
+  const Eigen::MatrixXd& W = b.W.dense();
+  Eigen::MatrixXd P = L.rest_points() + 0.3 * Eigen::MatrixXd::Random(np, 3);
+  Eigen::MatrixXd expected(V.rows(), 3);
+  double max_weight_error = 0;
+  int outside = 0;
+  for (int v = 0; v < V.rows(); ++v) {
+    const Eigen::Vector3d stu = L.local(V.row(v).transpose());
+    if ((stu.array() < 0).any() || (stu.array() > 1).any()) {
+      ++outside;
+      Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(np + 4);
+      row.segment(np, 3) = V.row(v);
+      row(np + 3) = 1;
+      max_weight_error = std::max(max_weight_error, (W.row(v) - row).cwiseAbs().maxCoeff());
+      expected.row(v) = V.row(v);
+      continue;
+    }
+    Eigen::Vector3d x = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 4; ++j)
+        for (int k = 0; k < 6; ++k) {
+          const double w = binomial(4, i) * std::pow(stu[0], i) * std::pow(1 - stu[0], 4 - i) * binomial(3, j) *
+                           std::pow(stu[1], j) * std::pow(1 - stu[1], 3 - j) * binomial(5, k) *
+                           std::pow(stu[2], k) * std::pow(1 - stu[2], 5 - k);
+          max_weight_error = std::max(max_weight_error, std::abs(W(v, L.index(i, j, k)) - w));
+          x += w * P.row(L.index(i, j, k)).transpose();
+        }
+    max_weight_error = std::max(max_weight_error, W.row(v).tail(4).cwiseAbs().maxCoeff());
+    expected.row(v) = x.transpose();
+  }
+  EXPECT_GT(outside, 1000);
+  EXPECT_LT(outside, 4500);
+  EXPECT_EQ(static_cast<int>(b.outside.size()), outside);
+  EXPECT_LT(max_weight_error, 1e-12);
+  EXPECT_LT((b.W.apply_exact(b.controls(P)) - expected).cwiseAbs().maxCoeff(), 1e-12);
+  for (bool baseline : {false, true}) {
+    set_simd_baseline_only(baseline);
+    EXPECT_LT((b.deform(P) - expected).cwiseAbs().maxCoeff(), 1e-12) << (baseline ? "baseline" : "wide") << " SIMD";
+  }
+  set_simd_baseline_only(false);
+  // One thread gives the same matrix and factors bit for bit.
+  LatticeBindOptions one_thread;
+  one_thread.threads = 1;
+  const LatticeBinding b1 = bind_lattice(V, L, one_thread);
+  EXPECT_EQ((b1.W.dense() - W).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((b1.deform(P) - b.deform(P)).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(FfdLattice, PlacedRotatedLatticeAndOutsidePointsStayPut) {
   Lattice L;
   L.dims = {3, 3, 3};

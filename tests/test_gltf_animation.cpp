@@ -163,7 +163,7 @@ TEST(GltfAnimation, MorphFramesRereadMatchTheDeformedPositions) {
   bool ok = false;
   const std::string report = validate({glb, gltf}, ok);
   EXPECT_TRUE(ok) << report;
-  EXPECT_NE(report.find("errors=0"), std::string::npos) << report;
+  EXPECT_NE(report.find("errors: 0"), std::string::npos) << report;
 }
 
 TEST(GltfAnimation, MeshWithUVsIsSplitAndValid) {
@@ -494,7 +494,7 @@ TEST_F(CliFixture, BadScenesAndArgumentsAreOneLineErrors) {
     "object_path": {"translation": [{"time": 0, "value": [0, 0, 0]}, {"time": 1, "value": [1, 0, 0]}]}}})");
   RunResult r = run_cagewarp("export-anim '" + scene + "' -o '" + out + "'");
   EXPECT_EQ(r.status, 1);
-  EXPECT_NE(r.output.find("cli_bad_scene.json: fps must be a positive number"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("cli_bad_scene.json: animation.fps must be positive"), std::string::npos) << r.output;
 
   write_text(scene, R"({"mesh": "cli_bar.obj", "animation": {
     "object_path": {"translation": [{"time": 1, "value": [0, 0, 0]}, {"time": 0, "value": [1, 0, 0]}]}}})");

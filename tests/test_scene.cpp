@@ -225,3 +225,62 @@ TEST(SceneSelection, SanitizeSortsDeduplicatesAndDropsOutOfRange) {
   s.sanitize_selection();
   EXPECT_EQ(s.selection, (std::vector<int>{2, 5, 7}));
 }
+
+TEST_F(SceneFiles, TimelineKeysRoundTripAndOtherAnimationFieldsAreKept) {
+  const fs::path p = scene_file(R"({"mesh": "mesh.obj", "cage": "cage.obj",
+    "animation": {"fps": 30, "loop": true,
+                  "object_path": {"translation": [{"time": 0, "value": [0, 0, 0]}]},
+                  "cage_pose": {"interpolation": "smooth",
+                                "keys": [{"time": 0, "pose": "rest"}, {"time": 2, "pose": "posed.obj"}]}},
+    "stack_keys": {"0.k": [{"time": 0, "value": 0}, {"time": 2, "value": 3}]},
+    "stack": {"deformers": [{"type": "twist", "k": 0}]}})");
+  cw::Scene scene = cw::load_scene(p.string());
+  ASSERT_EQ(scene.timeline.pose.size(), 2);
+  EXPECT_EQ(scene.timeline.fps, 30);
+  EXPECT_TRUE(scene.timeline.loop);
+  EXPECT_EQ(scene.timeline.pose.keys()[0].interpolation, cw::Interpolation::Smooth);
+  EXPECT_DOUBLE_EQ(scene.timeline.pose.keys()[1].value(0, 0), -0.75);  // posed cube: x shifted by 0.25
+  ASSERT_EQ(scene.timeline.params.count("0.k"), 1u);
+
+  // At t = 2 (looping wraps only beyond the last key): posed cage and k = 3.
+  scene.timeline.time = 2.0;
+  scene.timeline.loop = false;
+  EXPECT_TRUE(cw::apply_timeline(scene));
+  EXPECT_DOUBLE_EQ(scene.posed_cage(0, 0), -0.75);
+  const nlohmann::json stack = nlohmann::json::parse(scene.stack->to_json_text());
+  EXPECT_DOUBLE_EQ(stack["deformers"][0]["k"].get<double>(), 3.0);
+
+  const fs::path saved = dir / "out" / "saved.json";
+  fs::create_directories(saved.parent_path());
+  cw::save_scene(scene, saved.string());
+  const nlohmann::json doc = nlohmann::json::parse(read_text(saved));
+  EXPECT_TRUE(doc["animation"].contains("object_path")) << "fields the editor does not edit are kept";
+  EXPECT_EQ(doc["animation"]["cage_pose"]["keys"].size(), 2u);
+  const cw::Scene again = cw::load_scene(saved.string());
+  ASSERT_EQ(again.timeline.pose.size(), 2);
+  EXPECT_LT((again.timeline.pose.keys()[1].value - scene.timeline.pose.keys()[1].value).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(again.timeline.params.at("0.k").size(), 2);
+}
+
+TEST_F(SceneFiles, BadTimelineKeysNameTheSceneAndTheKey) {
+  auto error_of = [&](const std::string& json) {
+    try {
+      cw::load_scene(scene_file(json).string());
+    } catch (const cw::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string wrong_count = error_of(R"({"mesh": "mesh.obj", "cage": "cage.obj",
+    "animation": {"cage_pose": [{"time": 0, "pose": "rest"}, {"time": 1, "pose": [[0, 0, 0]]}]}})");
+  EXPECT_NE(wrong_count.find("scene.json"), std::string::npos) << wrong_count;
+  EXPECT_NE(wrong_count.find("key 2"), std::string::npos) << wrong_count;
+  const std::string order = error_of(R"({"mesh": "mesh.obj", "cage": "cage.obj",
+    "animation": {"cage_pose": [{"time": 1, "pose": "rest"}, {"time": 0, "pose": "rest"}]}})");
+  EXPECT_NE(order.find("out of order"), std::string::npos) << order;
+  const std::string no_cage = error_of(R"({"mesh": "mesh.obj",
+    "animation": {"cage_pose": [{"time": 0, "pose": "rest"}]}})");
+  EXPECT_NE(no_cage.find("needs a \"cage\""), std::string::npos) << no_cage;
+  const std::string bad_keys = error_of(R"({"mesh": "mesh.obj", "stack_keys": {"0.k": [{"time": 0}]}})");
+  EXPECT_NE(bad_keys.find("stack_keys.0.k"), std::string::npos) << bad_keys;
+}

@@ -1,5 +1,7 @@
 // Space deformer timings on a procedurally generated ~100k-vertex mesh (a 317 x 317 grid wrapped on
 // a sphere-like height field). Report medians: --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// The multithreaded lattice benchmarks report wall time and the CPU time of all threads of the process
+// (MeasureProcessCPUTime): on a shared, loaded machine the CPU column is the steadier of the two.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -78,11 +80,11 @@ void BM_BernsteinLattice555_Bind(benchmark::State& state) {
   o.build_weight_matrix = state.range(0) != 0;
   for (auto _ : state) {
     LatticeBinding b = bind_lattice(m.V, L, o);
-    benchmark::DoNotOptimize(b.basis.data());
+    benchmark::DoNotOptimize(b.first.data());
   }
   state.SetLabel(o.build_weight_matrix ? "with dense W" : "factored only");
 }
-BENCHMARK(BM_BernsteinLattice555_Bind)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BernsteinLattice555_Bind)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_BernsteinLattice555_DeformFactored(benchmark::State& state) {
   const GridMesh& m = mesh100k();
@@ -98,7 +100,7 @@ void BM_BernsteinLattice555_DeformFactored(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
   }
 }
-BENCHMARK(BM_BernsteinLattice555_DeformFactored)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BernsteinLattice555_DeformFactored)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_BernsteinLattice555_DeformWeightMatrix(benchmark::State& state) {
   const GridMesh& m = mesh100k();
@@ -113,17 +115,17 @@ void BM_BernsteinLattice555_DeformWeightMatrix(benchmark::State& state) {
     benchmark::DoNotOptimize(out.data());
   }
 }
-BENCHMARK(BM_BernsteinLattice555_DeformWeightMatrix)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BernsteinLattice555_DeformWeightMatrix)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_TrilinearLattice555_Bind(benchmark::State& state) {
   const GridMesh& m = mesh100k();
   const Lattice L = fit_lattice(m.V, {5, 5, 5}, LatticeInterpolation::Trilinear);
   for (auto _ : state) {
     LatticeBinding b = bind_lattice(m.V, L);
-    benchmark::DoNotOptimize(b.basis.data());
+    benchmark::DoNotOptimize(b.first.data());
   }
 }
-BENCHMARK(BM_TrilinearLattice555_Bind)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrilinearLattice555_Bind)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
 void BM_Twist100k(benchmark::State& state) {
   const GridMesh& m = mesh100k();

@@ -1,0 +1,472 @@
+// The editor's deformer tools: stack edits through the History (unit level, no window), and the real
+// editor under Xvfb driven by scripts: a twist whose exported mesh is checked against the twist
+// formula evaluated here, pick-and-pull (the picked vertex moves by delta, a vertex n+1 rings away not
+// at all, ring i by S(i) delta), a lattice point drag, undo restoring the mesh, and the scene file
+// keeping the edited stack inline.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <map>
+#include <queue>
+#include <set>
+#include <tuple>
+#include <sstream>
+
+#include "app/edit_commands.h"
+#include "app/editor_deformers.h"
+#include "core/error.h"
+#include "core/ffd_lattice.h"
+#include "core/mesh_io.h"
+#include "core/resources.h"
+#include "core/scene.h"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// A small closed mesh (a 2x2x4 box of quads, split into triangles) with a box cage around it.
+cw::Scene small_scene() {
+  cw::Scene scene;
+  cw::Mesh mesh;
+  const int nx = 3, ny = 3, nz = 5;  // grid points per side of a box made of its surface vertices
+  std::vector<Eigen::Vector3d> points;
+  std::map<std::tuple<int, int, int>, int> id;
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      for (int k = 0; k < nz; ++k)
+        if (i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1) {
+          id[{i, j, k}] = int(points.size());
+          points.emplace_back(0.5 * i - 0.5, 0.5 * j - 0.5, 0.5 * k - 1.0);
+        }
+  mesh.V.resize(Eigen::Index(points.size()), 3);
+  for (size_t r = 0; r < points.size(); ++r) mesh.V.row(Eigen::Index(r)) = points[r].transpose();
+  // Quads on the six faces of the grid box (orientation is irrelevant for these tests).
+  auto quad = [&](std::tuple<int, int, int> a, std::tuple<int, int, int> b, std::tuple<int, int, int> c,
+                  std::tuple<int, int, int> d) { mesh.F.push_back({id[a], id[b], id[c], id[d]}); };
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int k = 0; k + 1 < nz; ++k)
+      for (int i : {0, nx - 1}) quad({i, j, k}, {i, j + 1, k}, {i, j + 1, k + 1}, {i, j, k + 1});
+  for (int i = 0; i + 1 < nx; ++i)
+    for (int k = 0; k + 1 < nz; ++k)
+      for (int j : {0, ny - 1}) quad({i, j, k}, {i + 1, j, k}, {i + 1, j, k + 1}, {i, j, k + 1});
+  for (int i = 0; i + 1 < nx; ++i)
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int k : {0, nz - 1}) quad({i, j, k}, {i + 1, j, k}, {i + 1, j + 1, k}, {i, j + 1, k});
+  mesh.path = "grid box";
+  scene.mesh = std::make_shared<const cw::Mesh>(mesh);
+  scene.mesh_file = "/tmp/grid_box.obj";
+  return scene;
+}
+
+Eigen::MatrixXd twist_about_z(const Eigen::MatrixXd& V, double k) {
+  Eigen::MatrixXd out = V;
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const double x = V(i, 0), y = V(i, 1), z = V(i, 2), c = std::cos(k * z), s = std::sin(k * z);
+    out(i, 0) = x * c - y * s;
+    out(i, 1) = x * s + y * c;
+  }
+  return out;
+}
+
+// Ring index of every vertex from `seed` over polygon edges (breadth first), -1 = unreachable.
+std::vector<int> rings_from(const cw::Mesh& mesh, int seed) {
+  std::vector<std::set<int>> adjacent(size_t(mesh.V.rows()));
+  for (const auto& f : mesh.F)
+    for (size_t c = 0; c < f.size(); ++c) {
+      const int a = f[c], b = f[(c + 1) % f.size()];
+      adjacent[size_t(a)].insert(b);
+      adjacent[size_t(b)].insert(a);
+    }
+  std::vector<int> ring(adjacent.size(), -1);
+  std::queue<int> queue;
+  ring[size_t(seed)] = 0;
+  queue.push(seed);
+  while (!queue.empty()) {
+    const int v = queue.front();
+    queue.pop();
+    for (int w : adjacent[size_t(v)])
+      if (ring[size_t(w)] < 0) {
+        ring[size_t(w)] = ring[size_t(v)] + 1;
+        queue.push(w);
+      }
+  }
+  return ring;
+}
+
+bool on_path(const std::string& program) {
+  const char* path = std::getenv("PATH");
+  std::stringstream dirs(path ? path : "");
+  for (std::string d; std::getline(dirs, d, ':');)
+    if (!d.empty() && ::access((fs::path(d) / program).c_str(), X_OK) == 0) return true;
+  return false;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class EditorDeformers : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("cagewarp_editor_deformers_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    if (!HasFailure()) fs::remove_all(dir);
+  }
+  // Runs the editor under a virtual X server on `scene` with `script`; returns the exit code.
+  int run_script(const std::string& scene_path, const std::string& script, std::string& stderr_text) {
+    const fs::path script_file = dir / "script.txt";
+    std::ofstream(script_file) << script;
+    const fs::path err = dir / "stderr.txt";
+    const char* asan = std::getenv("ASAN_OPTIONS");
+    const std::string cmd = "env ASAN_OPTIONS=\"" + std::string(asan ? asan : "") + ":detect_leaks=0\" " +
+                            "xvfb-run -a -n " + std::to_string(100 + (::getpid() + 401) % 800) +
+                            " -s \"-screen 0 1024x700x24\" \"" + CAGEWARP_BINARY + "\" \"" + scene_path +
+                            "\" --size 900x600 --script \"" + script_file.string() + "\" > \"" +
+                            (dir / "stdout.txt").string() + "\" 2> \"" + err.string() + "\"";
+    const int status = std::system(cmd.c_str());
+    stderr_text = read_text(err);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  fs::path dir;
+};
+
+}  // namespace
+
+// ---- model level: stack edits as commands ----
+
+TEST_F(EditorDeformers, AddTwistSetParamUndoThroughHistory) {
+  cw::Scene scene = small_scene();
+  cw::app::History history;
+  history.execute(cw::app::make_set_stack(scene, cw::app::add_deformer(scene, "twist", {{"k", 1.5}, {"origin", {0, 0, 0}}}),
+                                          "Add twist"),
+                  scene);
+  ASSERT_TRUE(scene.stack);
+  ASSERT_EQ(scene.stack->size(), 1);
+  EXPECT_EQ(scene.stack->type(0), "twist");
+  const Eigen::MatrixXd& V = scene.mesh->V;
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - twist_about_z(V, 1.5)).cwiseAbs().maxCoeff(), 1e-12);
+
+  // A slider drag: several mergeable set-param steps are one undo entry.
+  for (double k : {1.0, 0.5, 0.25})
+    history.execute(cw::app::make_set_stack(scene, cw::app::set_param(scene, 0, "k", k), "twist k", "param:0:k"),
+                    scene, true);
+  history.close_merge();
+  EXPECT_EQ(history.undo_count(), 2u);
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - twist_about_z(V, 0.25)).cwiseAbs().maxCoeff(), 1e-12);
+  history.undo(scene);
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - twist_about_z(V, 1.5)).cwiseAbs().maxCoeff(), 1e-12);
+
+  // Disable, reorder and remove keep the JSON the truth.
+  history.execute(cw::app::make_set_stack(scene, cw::app::add_deformer(scene, "taper"), "Add taper"), scene);
+  history.execute(cw::app::make_set_stack(scene, cw::app::move_deformer(scene, 1, 0), "Move"), scene);
+  EXPECT_EQ(scene.stack->type(0), "taper");
+  history.execute(cw::app::make_set_stack(scene, cw::app::set_enabled(scene, 0, false), "Disable"), scene);
+  EXPECT_FALSE(scene.stack->enabled(0));
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - twist_about_z(V, 1.5)).cwiseAbs().maxCoeff(), 1e-12);
+  history.execute(cw::app::make_set_stack(scene, cw::app::remove_deformer(scene, 0), "Remove"), scene);
+  EXPECT_EQ(scene.stack->size(), 1);
+  history.undo(scene);
+  history.undo(scene);
+  history.undo(scene);
+  history.undo(scene);
+  EXPECT_EQ(scene.stack->size(), 1);
+  history.undo(scene);
+  EXPECT_FALSE(scene.stack);
+}
+
+TEST_F(EditorDeformers, BadEditsThrowAndChangeNothing) {
+  cw::Scene scene = small_scene();
+  EXPECT_THROW(cw::app::add_deformer(scene, "twsit"), cw::Error);
+  EXPECT_THROW(cw::app::add_deformer(scene, "pick", {{"vertex", 100000}, {"delta", {0, 1, 0}}}), cw::Error);
+  EXPECT_THROW(cw::app::add_deformer(scene, "bend", {{"z_min", 1.0}, {"z_max", 0.5}}), cw::Error);
+  EXPECT_THROW(cw::app::add_deformer(scene, "lattice", {{"dims", {1, 3, 3}}}), cw::Error);
+  scene.stack = cw::app::add_deformer(scene, "twist", {{"k", 1.0}});
+  EXPECT_THROW(cw::app::set_param(scene, 3, "k", 1.0), cw::Error);
+  EXPECT_THROW(cw::app::set_param(scene, 0, "kk", 1.0), cw::Error);  // unknown field
+  EXPECT_THROW(cw::app::set_param(scene, 0, "type", "taper"), cw::Error);
+  EXPECT_THROW(cw::app::move_lattice_point(scene, 0, 0, Eigen::Vector3d(1, 0, 0)), cw::Error);  // not a lattice
+  EXPECT_EQ(cw::app::parse_param_value("1.5").get<double>(), 1.5);
+  EXPECT_EQ(cw::app::parse_param_value("0,1,2"), json::array({0.0, 1.0, 2.0}));
+  EXPECT_EQ(cw::app::parse_param_value("z").get<std::string>(), "z");
+  EXPECT_THROW(cw::app::parse_param_value("0,x,2"), cw::Error);
+}
+
+TEST_F(EditorDeformers, LatticePointMovesTheMeshAsTheFfdFormula) {
+  cw::Scene scene = small_scene();
+  scene.stack = cw::app::add_deformer(scene, "lattice", {{"dims", {3, 3, 3}}, {"interpolation", "bernstein"}});
+  const Eigen::MatrixXd& V = scene.mesh->V;
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - V).cwiseAbs().maxCoeff(), 1e-9) << "rest lattice = identity";
+  const Eigen::Vector3d delta(0.3, -0.1, 0.2);
+  scene.stack = cw::app::move_lattice_point(scene, 0, 26, delta);
+  // Independent of the stack: the same fitted lattice bound directly.
+  const cw::Lattice lattice = cw::fit_lattice(V, {3, 3, 3}, cw::LatticeInterpolation::Bernstein, 0.05);
+  Eigen::MatrixXd P = lattice.rest_points();
+  P.row(26) += delta.transpose();
+  const Eigen::MatrixXd expected = cw::bind_lattice(V, lattice).deform(P);
+  EXPECT_LT((scene.stack->apply(V, scene.mesh->F) - expected).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT((expected - V).rowwise().norm().maxCoeff(), 0.01);
+}
+
+TEST_F(EditorDeformers, EditedStackIsSavedInlineAndReloads) {
+  cw::Scene scene = small_scene();
+  const fs::path mesh_path = dir / "box.obj";
+  cw::save_mesh(mesh_path.string(), *scene.mesh);
+  scene.mesh_file = mesh_path.string();
+  scene.stack = cw::app::add_deformer(scene, "bend", {{"axis", "z"}});
+  scene.stack = cw::app::add_deformer(scene, "twist", {{"k", 0.7}, {"enabled", false}});
+  const fs::path saved = dir / "scene.json";
+  cw::save_scene(scene, saved.string());
+  const cw::Scene loaded = cw::load_scene(saved.string());
+  ASSERT_TRUE(loaded.stack);
+  ASSERT_EQ(loaded.stack->size(), 2);
+  EXPECT_EQ(loaded.stack->type(0), "bend");
+  EXPECT_FALSE(loaded.stack->enabled(1));
+  EXPECT_LT((loaded.stack->apply(loaded.mesh->V, loaded.mesh->F) - scene.stack->apply(scene.mesh->V, scene.mesh->F))
+                .cwiseAbs()
+                .maxCoeff(),
+            1e-9);
+}
+
+// ---- the real editor under Xvfb ----
+
+TEST_F(EditorDeformers, ScriptedTwistPullLatticeAndUndoExportWhatTheFormulasSay) {
+  ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
+  // The bar scene is small; at rest its cage deformation is the identity (coordinates reproduce the
+  // rest cage), so the exports can be compared with formulas applied to the rest mesh.
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  const Eigen::MatrixXd base = scene.binding->deform(scene.posed_cage);
+  const Eigen::MatrixXd& V = scene.mesh->V;
+  ASSERT_LT((base - V).cwiseAbs().maxCoeff(), 1e-4);
+
+  // A vertex in the middle of the bar for the pull, and its rings.
+  Eigen::Index picked = 0;
+  (V.rowwise() - Eigen::RowVector3d(0.25, 0.0, 0.0)).rowwise().squaredNorm().minCoeff(&picked);
+  const std::vector<int> ring = rings_from(*scene.mesh, int(picked));
+  const int n = 3;
+  const double k = 1.0;
+  const Eigen::Vector3d pull(0.05, 0.02, -0.03);
+
+  const fs::path twist = dir / "twist.obj", half = dir / "half.obj", off = dir / "off.obj";
+  const fs::path pulled = dir / "pulled.obj", lattice = dir / "lattice.obj", undone = dir / "undone.obj";
+  const fs::path saved = dir / "saved.json", shot = dir / "shot.png";
+  std::ostringstream s;
+  s << std::setprecision(17) << "add-deformer twist k=1.5 axis=z origin=0,0,0\n"
+    << "expect-deformers 1\n"
+    << "export " << twist.string() << "\n"
+    << "set-param 0 k 0.75\n"
+    << "export " << half.string() << "\n"
+    << "toggle-deformer 0\n"
+    << "export " << off.string() << "\n"
+    << "pick " << picked << "\n"
+    << "set-falloff " << n << " " << k << "\n"
+    << "pull " << pull.x() << " " << pull.y() << " " << pull.z() << "\n"
+    << "expect-deformers 2\n"
+    << "export " << pulled.string() << "\n"
+    << "screenshot " << shot.string() << "\n"
+    << "add-deformer lattice dims=3,3,3 interpolation=trilinear\n"
+    << "move-lattice-point 26 0.2 0.1 0\n"
+    << "export " << lattice.string() << "\n"
+    << "undo\nundo\nundo\n"  // the lattice drag, the lattice, the pull
+    << "export " << undone.string() << "\n"
+    << "save-scene " << saved.string() << "\n"
+    << "quit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+
+  const double tol = 1e-6;
+  EXPECT_LT((cw::load_mesh(twist.string()).V - twist_about_z(base, 1.5)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((cw::load_mesh(half.string()).V - twist_about_z(base, 0.75)).cwiseAbs().maxCoeff(), tol);
+  EXPECT_LT((cw::load_mesh(off.string()).V - base).cwiseAbs().maxCoeff(), tol) << "a disabled twist is skipped";
+
+  const Eigen::MatrixXd got = cw::load_mesh(pulled.string()).V;
+  ASSERT_EQ(got.rows(), base.rows());
+  int checked_far = 0, checked_mid = 0;
+  for (Eigen::Index v = 0; v < got.rows(); ++v) {
+    const Eigen::Vector3d moved = (got.row(v) - base.row(v)).transpose();
+    const int i = ring[size_t(v)];
+    if (i == 0) {
+      EXPECT_LT((moved - pull).norm(), tol) << "the picked vertex moves by delta";
+    } else if (i < 0 || i > n) {
+      EXPECT_LT(moved.norm(), tol) << "vertex " << v << " is " << i << " rings away";
+      checked_far += i == n + 1;
+    } else {
+      const double S = 1.0 - std::pow(double(i) / (n + 1), k + 1);
+      EXPECT_LT((moved - S * pull).norm(), tol) << "ring " << i;
+      checked_mid += i == 2;
+    }
+  }
+  EXPECT_GT(checked_far, 0);
+  EXPECT_GT(checked_mid, 0);
+
+  // Lattice fitted to the pulled mesh; point 26 (the +x +y +z corner) dragged.
+  const cw::Lattice fitted = cw::fit_lattice(got, {3, 3, 3}, cw::LatticeInterpolation::Trilinear, 0.05);
+  Eigen::MatrixXd P = fitted.rest_points();
+  P.row(26) += Eigen::RowVector3d(0.2, 0.1, 0.0);
+  const Eigen::MatrixXd expect_lattice = cw::bind_lattice(got, fitted).deform(P);
+  const Eigen::MatrixXd got_lattice = cw::load_mesh(lattice.string()).V;
+  EXPECT_LT((got_lattice - expect_lattice).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT((got_lattice - got).rowwise().norm().maxCoeff(), 0.02) << "the lattice drag moves the mesh";
+
+  EXPECT_LT((cw::load_mesh(undone.string()).V - base).cwiseAbs().maxCoeff(), tol) << "undo restores";
+  const cw::Scene reloaded = cw::load_scene(saved.string());
+  ASSERT_TRUE(reloaded.stack);
+  EXPECT_EQ(reloaded.stack->size(), 1);
+  EXPECT_FALSE(reloaded.stack->enabled(0));
+  EXPECT_TRUE(fs::exists(shot));
+}
+
+TEST_F(EditorDeformers, BadDeformerCommandNamesTheLine) {
+  ASSERT_TRUE(on_path("xvfb-run"));
+  const fs::path mesh = dir / "tetra.obj";
+  std::ofstream(mesh) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  std::string err;
+  EXPECT_NE(run_script(mesh.string(), "add-deformer twist k=1\nadd-deformer twsit k=1\nquit\n", err), 0);
+  EXPECT_NE(err.find("script.txt:2"), std::string::npos) << err;
+  EXPECT_NE(err.find("twsit"), std::string::npos) << err;
+  EXPECT_NE(run_script(mesh.string(), "pick 7\nquit\n", err), 0);
+  EXPECT_NE(err.find("does not exist"), std::string::npos) << err;
+}
+
+TEST_F(EditorDeformers, TimelineKeysInterpolatePoseAndParametersAndUndo) {
+  ASSERT_TRUE(on_path("xvfb-run"));
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  const Eigen::MatrixXd C0 = scene.posed_cage;
+  Eigen::MatrixXd C1 = C0;
+  const Eigen::RowVector3d drag(0.0, 0.3, 0.1);
+  for (int h : {0, 1, 2}) C1.row(h) += drag;
+
+  const fs::path mid = dir / "mid.obj", deleted = dir / "deleted.obj", again = dir / "again.obj";
+  const fs::path saved = dir / "saved.json";
+  std::ostringstream s;
+  s << std::setprecision(17) << "add-deformer twist k=0 axis=z origin=0,0,0\n"
+    << "key-pose 0\n"
+    << "key-param 0 k 0\n"
+    << "select 0 1 2\n"
+    << "drag " << drag.x() << " " << drag.y() << " " << drag.z() << "\n"
+    << "key-pose 2\n"
+    << "set-param 0 k 2\n"
+    << "key-param 0 k 2\n"
+    << "time 1\n"
+    << "export " << mid.string() << "\n"
+    << "delete-key 2\n"
+    << "time 1.5\n"
+    << "export " << deleted.string() << "\n"
+    << "undo\n"
+    << "time 1\n"
+    << "export " << again.string() << "\n"
+    << "time 0\nplay\nwait 3\npause\n"
+    << "save-scene " << saved.string() << "\n"
+    << "quit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+
+  // At t = 1: the pose halfway between the keys (linear), the twist factor halfway (k = 1).
+  const Eigen::MatrixXd expect_mid = twist_about_z(scene.binding->deform(0.5 * (C0 + C1)), 1.0);
+  EXPECT_LT((cw::load_mesh(mid.string()).V - expect_mid).cwiseAbs().maxCoeff(), 1e-6);
+  // Without the keys at t = 2 only the rest keys remain: rest pose, k = 0.
+  EXPECT_LT((cw::load_mesh(deleted.string()).V - scene.binding->deform(C0)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((cw::load_mesh(again.string()).V - expect_mid).cwiseAbs().maxCoeff(), 1e-6) << "undo restores the keys";
+
+  const cw::Scene reloaded = cw::load_scene(saved.string());
+  ASSERT_EQ(reloaded.timeline.pose.size(), 2);
+  EXPECT_LT((reloaded.timeline.pose.keys()[1].value - C1).cwiseAbs().maxCoeff(), 1e-12);
+  ASSERT_EQ(reloaded.timeline.params.count("0.k"), 1u);
+  EXPECT_EQ(reloaded.timeline.params.at("0.k").size(), 2);
+  EXPECT_DOUBLE_EQ(reloaded.timeline.params.at("0.k").evaluate_scalar(1.0), 1.0);
+}
+
+TEST_F(EditorDeformers, TimelineKeysAreUndoableCommands) {
+  cw::Scene scene = small_scene();
+  cw::Mesh cage;
+  cage.V = scene.mesh->V;
+  scene.cage = std::make_shared<const cw::Mesh>(cage);
+  scene.posed_cage = cage.V;
+  cw::app::History history;
+  history.execute(cw::app::make_set_keys(scene, cw::with_key(scene.timeline.pose, 0.0, scene.posed_cage), {}, "key"),
+                  scene);
+  Eigen::MatrixXd moved = scene.posed_cage;
+  moved.array() += 1.0;
+  history.execute(cw::app::make_set_keys(scene, cw::with_key(scene.timeline.pose, 4.0, moved), {}, "key"), scene);
+  scene.timeline.time = 1.0;
+  EXPECT_TRUE(cw::apply_timeline(scene));
+  EXPECT_LT((scene.posed_cage - (scene.mesh->V.array() + 0.25).matrix()).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_FALSE(cw::apply_timeline(scene)) << "nothing changes at the same time";
+  // Replacing a key at the same time keeps one key.
+  EXPECT_EQ(cw::with_key(scene.timeline.pose, 4.0, scene.posed_cage).size(), 2);
+  EXPECT_EQ(cw::without_key(scene.timeline.pose, 4.0).size(), 1);
+  EXPECT_EQ(cw::without_key(scene.timeline.pose, 3.0).size(), 2);
+  history.undo(scene);
+  EXPECT_EQ(scene.timeline.pose.size(), 1);
+  history.redo(scene);
+  EXPECT_EQ(scene.timeline.pose.size(), 2);
+}
+
+TEST_F(EditorDeformers, ComparisonAnd2DViewsLeaveTheEditedMeshAlone) {
+  ASSERT_TRUE(on_path("xvfb-run"));
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  const fs::path shot = dir / "compare.png", out = dir / "out.obj";
+  std::ostringstream s;
+  s << "select 0 1 2\ndrag 0 0.2 0\n"
+    << "compare original mvc bary\nwait 2\n"
+    << "screenshot " << shot.string() << "\n"
+    << "compare off\nview-2d on\nwait 1\ncheck-gpu\n"
+    << "export " << out.string() << "\nquit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+  Eigen::MatrixXd C = scene.posed_cage;
+  for (int h : {0, 1, 2}) C(h, 1) += 0.2;
+  EXPECT_LT((cw::load_mesh(out.string()).V - scene.binding->deform(C)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_TRUE(fs::exists(shot));
+  std::string err2;
+  EXPECT_NE(run_script(scene_path, "compare original mvc gc hc\nquit\n", err2), 0);
+  EXPECT_NE(err2.find("at most three"), std::string::npos) << err2;
+}
+
+TEST_F(EditorDeformers, PickAtRayCastsTheShownMeshAndPullsOneVertexByDelta) {
+  ASSERT_TRUE(on_path("xvfb-run"));
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  const Eigen::MatrixXd base = scene.binding->deform(scene.posed_cage);
+  const fs::path out = dir / "out.obj";
+  // The view is framed on the bar, so the middle of the 3D view (left of the 360 px inspector) hits it.
+  // n = 0 rings: only the picked vertex moves.
+  const Eigen::Vector3d delta(0.0, 0.0, 0.15);
+  std::ostringstream s;
+  s << "frame-all\npick-at 270 300\nset-falloff 0 1\npull " << delta.x() << " " << delta.y() << " " << delta.z()
+    << "\nexport " << out.string() << "\nquit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+  const Eigen::MatrixXd got = cw::load_mesh(out.string()).V;
+  ASSERT_EQ(got.rows(), base.rows());
+  int moved = 0;
+  for (Eigen::Index v = 0; v < got.rows(); ++v) {
+    const Eigen::Vector3d d = (got.row(v) - base.row(v)).transpose();
+    if (d.norm() > 1e-9) {
+      ++moved;
+      EXPECT_LT((d - delta).norm(), 1e-9) << "vertex " << v;
+      EXPECT_NEAR(Eigen::Vector2d(base(v, 0), base(v, 1)).norm(), 0.25, 0.02) << "a vertex on the bar's surface";
+    }
+  }
+  EXPECT_EQ(moved, 1);
+}
