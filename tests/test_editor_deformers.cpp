@@ -4,6 +4,8 @@
 // at all, ring i by S(i) delta), a lattice point drag, undo restoring the mesh, and the scene file
 // keeping the edited stack inline.
 #include <gtest/gtest.h>
+
+#include "tests/test_util.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -100,20 +102,8 @@ std::vector<int> rings_from(const cw::Mesh& mesh, int seed) {
   return ring;
 }
 
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  for (std::string d; std::getline(dirs, d, ':');)
-    if (!d.empty() && ::access((fs::path(d) / program).c_str(), X_OK) == 0) return true;
-  return false;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cw_test::on_path;
+using cw_test::read_text;
 
 class EditorDeformers : public ::testing::Test {
  protected:

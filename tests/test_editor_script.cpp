@@ -3,6 +3,8 @@
 // checks the exported meshes against W*C computed here (and the physical expectations: vertices near
 // the dragged handles follow the drag, far vertices barely move, undo restores the previous pose).
 #include <gtest/gtest.h>
+
+#include "tests/test_util.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,20 +25,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::stringstream dirs(path ? path : "");
-  for (std::string d; std::getline(dirs, d, ':');)
-    if (!d.empty() && ::access((fs::path(d) / program).c_str(), X_OK) == 0) return true;
-  return false;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using cw_test::on_path;
+using cw_test::read_text;
 
 // The rows of P rounded to float and sorted: glTF stores float32 and may order vertices differently
 // from the source OBJ (the writer splits/orders vertices by face corners), so exported glb files are
