@@ -1,5 +1,5 @@
 // `cagewarp export-anim SCENE.json -o out.glb [--fps N] [--frames A:B] [--step]`: samples the scene's
-// "animation" section (schema: docs/animation_format.md) into an animated glTF / GLB.
+// "animation" section (schema: README's 'Animation') into an animated glTF / GLB.
 //   morph export: per frame, rest mesh -> [skeleton LBS] -> [cage pose W*C(t) | lattice W*C(t)]
 //                 -> [object path T(t)] -> [global deformers with keyed parameters] -> [moving lattice tool],
 //                 written as one morph target per frame driven by a weights animation;
@@ -28,7 +28,7 @@ const char* const kUsage =
     "usage: cagewarp export-anim SCENE.json -o OUT.glb [--fps N] [--frames A:B] [--step] [--quiet]\n"
     "\n"
     "Samples the \"animation\" section of SCENE.json (cage pose keys, keyed deformer parameters, a\n"
-    "moving lattice tool, an object path, skeleton pose keys; see docs/animation_format.md) and writes\n"
+    "moving lattice tool, an object path, skeleton pose keys; see README's 'Animation') and writes\n"
     "an animated glTF: morph targets per frame with a weights animation, or, for a skeleton-only\n"
     "animation, a skin with joint rotation channels. OUT is .glb (binary) or .gltf (embedded buffer).\n"
     "\n"

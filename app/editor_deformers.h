@@ -1,6 +1,6 @@
 #pragma once
 // Editing the scene's deformer stack for the editor's panels and scripts. The stack's JSON
-// (docs/stack_format.md) is the one truth: every edit reads the current stack as JSON, changes one
+// (README's 'Deformer stack files') is the one truth: every edit reads the current stack as JSON, changes one
 // entry and parses the result into a new DeformerStack (copy-on-write), which a SetStack command then
 // installs, so undo/redo is the History's. Every function validates the new stack against the scene's
 // mesh (DeformerStack::apply) and throws cw::Error with the problem before anything changes.

@@ -28,7 +28,7 @@
 //   add-deformer TYPE [K=V ...] twist | taper | bend | lattice, appended to the stack (after the cage);
 //                               values: numbers, true/false, x,y,z vectors, names (axis=z profile=linear
 //                               dims=4,4,4 interpolation=bernstein); unset fields get fitted defaults
-//   set-param I KEY VALUE       one field of deformer I (docs/stack_format.md)
+//   set-param I KEY VALUE       one field of deformer I (README's 'Deformer stack files')
 //   toggle-deformer I | remove-deformer I | move-deformer FROM TO | expect-deformers N
 //   tool cage|pull|lattice      the viewport's left-drag tool
 //   pick V | pick-at X Y        pick-and-pull: choose mesh vertex V (or ray-pick under a window pixel)

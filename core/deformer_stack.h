@@ -1,5 +1,5 @@
 #pragma once
-// A stack of deformers loaded from STACK.json (schema in docs/stack_format.md), applied in order:
+// A stack of deformers loaded from STACK.json (schema in README's 'Deformer stack files'), applied in order:
 // twist, taper, bend (Barr's global deformations), lattice FFDs, cage deformers (any coordinate
 // method of bind_cage), pick-and-pull, polyline deformation. Each entry can be disabled; entries can
 // be reordered. Composite FFDs: sequential = the order of the stack; hierarchical = a lattice or cage

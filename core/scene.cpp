@@ -189,7 +189,7 @@ Scene load_scene(const std::string& path) {
   }
   if (!doc.is_object()) r.fail("a scene must be a JSON object");
   static const char* known[] = {"mesh", "cage", "pose", "posed_cage", "coords", "bind", "camera", "stack",
-                                "animation", "stack_keys"};  // "animation": read by export-anim (docs/animation_format.md)
+                                "animation", "stack_keys"};  // "animation": read by export-anim (README's 'Animation')
   for (auto it = doc.begin(); it != doc.end(); ++it)
     if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return it.key() == k; }) ==
         std::end(known))

@@ -9,7 +9,7 @@
 //    "pose": "creature_cage_posed.obj"  |  "posed_cage": [[x,y,z], ...],
 //    "coords": "mvc", "bind": {"grid": 64},
 //    "camera": {"target": [x,y,z], "yaw": deg, "pitch": deg, "distance": d, "fov": deg},
-//    "stack": "deformers.json"  |  "stack": {"deformers": [...]} (inline, docs/stack_format.md)}
+//    "stack": "deformers.json"  |  "stack": {"deformers": [...]} (inline, README's 'Deformer stack files')}
 // Only "mesh" is required. A generated cage (no file) is stored inline as
 //   "cage": {"vertices": [[x,y,z], ...], "faces": [[i,j,k,l], ...]}  (0-based indices).
 #include <Eigen/Core>
@@ -34,7 +34,7 @@ struct CameraParams {
 };
 
 // The editor's timeline: keys on the cage pose and on deformer-stack parameters. Saved in the scene's
-// "animation" section as "cage_pose" (docs/animation_format.md; inline poses) plus "fps"/"loop", and
+// "animation" section as "cage_pose" (README's 'Animation'; inline poses) plus "fps"/"loop", and
 // parameter keys as "stack_keys": {"ENTRY.FIELD": [{"time": t, "value": v}, ...]} (ENTRY 0-based in
 // "stack"). Other fields of a loaded "animation" section (lattice, skeleton, ...) are kept as they were.
 struct SceneTimeline {

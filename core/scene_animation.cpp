@@ -1,5 +1,5 @@
 // The "animation" section of a scene file: parsing (every error names the scene file and the JSON
-// location) and per-frame evaluation. See scene_animation.h and docs/animation_format.md.
+// location) and per-frame evaluation. See scene_animation.h and README's 'Animation'.
 #include "core/scene_animation.h"
 
 #include <nlohmann/json.hpp>

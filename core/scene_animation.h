@@ -1,5 +1,5 @@
 #pragma once
-// The "animation" section of a scene file (schema: docs/animation_format.md), parsed once and
+// The "animation" section of a scene file (schema: README's 'Animation'), parsed once and
 // evaluated per frame. One implementation for `cagewarp export-anim` and `cagewarp render --frames`.
 // Per frame the mesh goes through: [control points: skeleton LBS | cage pose W*C(t) | lattice W*C(t)]
 // -> [object path T(t)] -> [global deformers with keyed parameters] -> [moving lattice tool]
