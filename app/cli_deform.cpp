@@ -226,7 +226,7 @@ int deform(const DeformArgs& a) {
       binding.W = binding.W.top_k(a.topk, true, method == CoordMethod::Green ? cage.V.rows() : Eigen::Index(-1));
     const double bind_s = BindProgress::seconds_since(t0);
     const auto t1 = clock::now();
-    out.V = binding.deform(pose.V);
+    out.V = binding.W.apply_exact(binding.controls(pose.V));  // batch output: full double precision
     const double deform_s = BindProgress::seconds_since(t1);
     if (out.V.rows() != mesh.V.rows()) throw Error("binding returned the wrong number of positions");
     check_finite(out.V, coord_method_name(method) + " deformation");
