@@ -3,6 +3,8 @@
 // fixed deformed space.
 #include <gtest/gtest.h>
 
+#include "tests/test_meshes.h"
+
 #include <cmath>
 
 #include "core/animated_ffd.h"
@@ -12,28 +14,8 @@
 #include "core/mesh.h"
 
 using namespace cw;
+using cw_test::make_bar;
 
-// A closed bar along +z: `rings` rings of `sides` vertices (radius r), z from 0 to length, capped.
-static Mesh make_bar(int rings, int sides, double r, double length) {
-  Mesh m;
-  m.V.resize(rings * sides, 3);
-  for (int k = 0; k < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const double a = 2 * M_PI * s / sides;
-      m.V.row(k * sides + s) << r * std::cos(a), r * std::sin(a), length * k / (rings - 1);
-    }
-  for (int k = 0; k + 1 < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const int s1 = (s + 1) % sides;
-      m.F.push_back({k * sides + s, k * sides + s1, (k + 1) * sides + s1, (k + 1) * sides + s});
-    }
-  std::vector<int> bottom, top;
-  for (int s = sides - 1; s >= 0; --s) bottom.push_back(s);
-  for (int s = 0; s < sides; ++s) top.push_back((rings - 1) * sides + s);
-  m.F.push_back(bottom);
-  m.F.push_back(top);
-  return m;
-}
 
 // A 3x3x3 Bernstein tool (degree 2) whose only interior point is lifted by `lift` along +x.
 static LatticeTool bump_tool(double lift) {

@@ -1,6 +1,8 @@
 // Animated glTF export: frames re-read from the written file (tinygltf) match the deformed positions,
 // every file passes the Khronos glTF validator, bad input is a clear error; the export-anim command.
 #include <gtest/gtest.h>
+
+#include "tests/test_meshes.h"
 #include <tiny_gltf.h>
 
 #include <cmath>
@@ -19,28 +21,9 @@
 #include "core/obj_io.h"
 
 using namespace cw;
+using cw_test::make_bar;
 namespace fs = std::filesystem;
 
-static Mesh make_bar(int rings, int sides, double r, double length) {
-  Mesh m;
-  m.V.resize(rings * sides, 3);
-  for (int k = 0; k < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const double a = 2 * M_PI * s / sides;
-      m.V.row(k * sides + s) << r * std::cos(a), r * std::sin(a), length * k / (rings - 1);
-    }
-  for (int k = 0; k + 1 < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const int s1 = (s + 1) % sides;
-      m.F.push_back({k * sides + s, k * sides + s1, (k + 1) * sides + s1, (k + 1) * sides + s});
-    }
-  std::vector<int> bottom, top;
-  for (int s = sides - 1; s >= 0; --s) bottom.push_back(s);
-  for (int s = 0; s < sides; ++s) top.push_back((rings - 1) * sides + s);
-  m.F.push_back(bottom);
-  m.F.push_back(top);
-  return m;
-}
 
 static std::string out_dir() {
   const fs::path dir = fs::path(CAGEWARP_BUILD_DIR) / "test_output" / "gltf_animation";

@@ -3,6 +3,8 @@
 // non-convex cages), exterior extension, top-K on the vertex columns only, bad input.
 #include <gtest/gtest.h>
 
+#include "tests/test_meshes.h"
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
@@ -13,42 +15,14 @@
 #include "core/green_coordinates.h"
 
 using namespace cw;
+using cw_test::cube_cage;
+using cw_test::l_prism_cage;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-Mesh cube_cage() {
-  Mesh m;
-  m.V.resize(8, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  m.F = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  m.path = "cube.obj";
-  return m;
-}
 
-// An L-shaped prism: the non-convex polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) extruded to z in [0,1].
-Mesh l_prism_cage() {
-  Mesh m;
-  const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
-  m.V.resize(12, 3);
-  for (int i = 0; i < 6; ++i) {
-    m.V.row(i) << L[i][0], L[i][1], 0;
-    m.V.row(i + 6) << L[i][0], L[i][1], 1;
-  }
-  // Caps as triangles (the polygon is not convex, so no fan): bottom faces -z, top faces +z.
-  const int caps[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {3, 4, 5}};
-  for (auto& t : caps) {
-    m.F.push_back({t[0], t[2], t[1]});
-    m.F.push_back({t[0] + 6, t[1] + 6, t[2] + 6});
-  }
-  for (int i = 0; i < 6; ++i) {
-    const int j = (i + 1) % 6;
-    m.F.push_back({i, j, j + 6, i + 6});
-  }
-  m.path = "l_prism.obj";
-  return m;
-}
 
 Mesh l_polygon_cage() {
   Mesh m;

@@ -4,6 +4,8 @@
 // progress and cancellation.
 #include <gtest/gtest.h>
 
+#include "tests/test_meshes.h"
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
@@ -16,39 +18,13 @@
 #include "core/harmonic_coordinates.h"
 
 using namespace cw;
+using cw_test::cube_cage;
+using cw_test::l_prism_cage;
 namespace fs = std::filesystem;
 
 namespace {
 
-Mesh cube_cage() {
-  Mesh m;
-  m.V.resize(8, 3);
-  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
-  m.F = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
-  m.path = "cube.obj";
-  return m;
-}
 
-Mesh l_prism_cage() {
-  Mesh m;
-  const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
-  m.V.resize(12, 3);
-  for (int i = 0; i < 6; ++i) {
-    m.V.row(i) << L[i][0], L[i][1], 0;
-    m.V.row(i + 6) << L[i][0], L[i][1], 1;
-  }
-  const int caps[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {3, 4, 5}};
-  for (auto& t : caps) {
-    m.F.push_back({t[0], t[2], t[1]});
-    m.F.push_back({t[0] + 6, t[1] + 6, t[2] + 6});
-  }
-  for (int i = 0; i < 6; ++i) {
-    const int j = (i + 1) % 6;
-    m.F.push_back({i, j, j + 6, i + 6});
-  }
-  m.path = "l_prism.obj";
-  return m;
-}
 
 Mesh square_cage() {
   Mesh m;

@@ -1,6 +1,8 @@
 // Linear blend skinning: skeleton transforms, bone weights, the W * C form against the direct formula.
 #include <gtest/gtest.h>
 
+#include "tests/test_meshes.h"
+
 #include <cmath>
 #include <random>
 
@@ -8,22 +10,8 @@
 #include "core/linear_blend_skinning.h"
 
 using namespace cw;
+using cw_test::make_bar;
 
-static Mesh make_bar(int rings, int sides, double r, double length) {
-  Mesh m;
-  m.V.resize(rings * sides, 3);
-  for (int k = 0; k < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const double a = 2 * M_PI * s / sides;
-      m.V.row(k * sides + s) << r * std::cos(a), r * std::sin(a), length * k / (rings - 1);
-    }
-  for (int k = 0; k + 1 < rings; ++k)
-    for (int s = 0; s < sides; ++s) {
-      const int s1 = (s + 1) % sides;
-      m.F.push_back({k * sides + s, k * sides + s1, (k + 1) * sides + s1, (k + 1) * sides + s});
-    }
-  return m;
-}
 
 static Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(degrees * M_PI / 180, axis.normalized()));

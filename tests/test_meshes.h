@@ -1,0 +1,66 @@
+#pragma once
+// Small closed meshes built in code, shared by several test files.
+#include <cmath>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace cw_test {
+
+using cw::Mesh;
+
+inline Mesh cube_cage() {
+  Mesh m;
+  m.V.resize(8, 3);
+  m.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1;
+  m.F = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  m.path = "cube.obj";
+  return m;
+}
+
+// An L-shaped prism: the non-convex polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) extruded to z in [0,1].
+inline Mesh l_prism_cage() {
+  Mesh m;
+  const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};
+  m.V.resize(12, 3);
+  for (int i = 0; i < 6; ++i) {
+    m.V.row(i) << L[i][0], L[i][1], 0;
+    m.V.row(i + 6) << L[i][0], L[i][1], 1;
+  }
+  // Caps as triangles (the polygon is not convex, so no fan): bottom faces -z, top faces +z.
+  const int caps[4][3] = {{0, 1, 2}, {0, 2, 3}, {0, 3, 5}, {3, 4, 5}};
+  for (auto& t : caps) {
+    m.F.push_back({t[0], t[2], t[1]});
+    m.F.push_back({t[0] + 6, t[1] + 6, t[2] + 6});
+  }
+  for (int i = 0; i < 6; ++i) {
+    const int j = (i + 1) % 6;
+    m.F.push_back({i, j, j + 6, i + 6});
+  }
+  m.path = "l_prism.obj";
+  return m;
+}
+
+// A closed bar along +z: `rings` rings of `sides` vertices (radius r), z from 0 to length, capped.
+inline Mesh make_bar(int rings, int sides, double r, double length) {
+  Mesh m;
+  m.V.resize(rings * sides, 3);
+  for (int k = 0; k < rings; ++k)
+    for (int s = 0; s < sides; ++s) {
+      const double a = 2 * M_PI * s / sides;
+      m.V.row(k * sides + s) << r * std::cos(a), r * std::sin(a), length * k / (rings - 1);
+    }
+  for (int k = 0; k + 1 < rings; ++k)
+    for (int s = 0; s < sides; ++s) {
+      const int s1 = (s + 1) % sides;
+      m.F.push_back({k * sides + s, k * sides + s1, (k + 1) * sides + s1, (k + 1) * sides + s});
+    }
+  std::vector<int> bottom, top;
+  for (int s = sides - 1; s >= 0; --s) bottom.push_back(s);
+  for (int s = 0; s < sides; ++s) top.push_back((rings - 1) * sides + s);
+  m.F.push_back(bottom);
+  m.F.push_back(top);
+  return m;
+}
+
+}  // namespace cw_test
