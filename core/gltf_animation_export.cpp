@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/gltf_io.h"
 #include "core/resources.h"
 
 namespace cw {
@@ -64,19 +65,7 @@ struct ModelBuilder {
     model.buffers.emplace_back();
   }
 
-  int add_view(const void* bytes, size_t size, int target) {
-    auto& data = model.buffers[0].data;
-    while (data.size() % 4) data.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = data.size();
-    view.byteLength = size;
-    view.target = target;
-    const auto* p = static_cast<const unsigned char*>(bytes);
-    data.insert(data.end(), p, p + size);
-    model.bufferViews.push_back(view);
-    return static_cast<int>(model.bufferViews.size()) - 1;
-  }
+  int add_view(const void* bytes, size_t size, int target) { return append_buffer_view(model, bytes, size, target); }
 
   // Float accessor of `components` per element; min/max computed when asked.
   int add_floats(const std::vector<float>& values, int components, int type, bool min_max, int target = 0) {

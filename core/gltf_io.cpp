@@ -438,10 +438,7 @@ Mesh read_gltf(const std::string& path) {
   return parse_gltf(bytes, path, base_dir.empty() ? "." : base_dir);
 }
 
-namespace {
-
-// Appends raw bytes to buffer 0 as a new bufferView (4-byte aligned); returns its index.
-int append_view(tinygltf::Model& model, const void* data, size_t size, int target) {
+int append_buffer_view(tinygltf::Model& model, const void* data, size_t size, int target) {
   if (model.buffers.empty()) model.buffers.emplace_back();
   std::vector<unsigned char>& buf = model.buffers[0].data;
   while (buf.size() % 4) buf.push_back(0);
@@ -456,10 +453,13 @@ int append_view(tinygltf::Model& model, const void* data, size_t size, int targe
   return static_cast<int>(model.bufferViews.size() - 1);
 }
 
+namespace {
+
+
 int append_accessor(tinygltf::Model& model, const std::vector<float>& values, int type, int components,
                     int target, bool with_bounds) {
   tinygltf::Accessor a;
-  a.bufferView = append_view(model, values.data(), values.size() * sizeof(float), target);
+  a.bufferView = append_buffer_view(model, values.data(), values.size() * sizeof(float), target);
   a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
   a.type = type;
   a.count = values.size() / static_cast<size_t>(components);
@@ -531,7 +531,7 @@ void embed_images(tinygltf::Model& model) {
   for (auto& image : model.images) {
     if (image.bufferView >= 0 || image.image.empty()) continue;
     image.mimeType = sniff_mime(image.image, image.mimeType.empty() ? "image/png" : image.mimeType);
-    image.bufferView = append_view(model, image.image.data(), image.image.size(), 0);
+    image.bufferView = append_buffer_view(model, image.image.data(), image.image.size(), 0);
     model.bufferViews.back().target = 0;
     image.uri.clear();
   }
@@ -672,7 +672,7 @@ tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
   if (has_uv && !points) prim.attributes["TEXCOORD_0"] = append_accessor(model, uvs, TINYGLTF_TYPE_VEC2, 2, kArrayBuffer, false);
   if (!points) {
     tinygltf::Accessor a;
-    a.bufferView = append_view(model, indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
+    a.bufferView = append_buffer_view(model, indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
     a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
     a.type = TINYGLTF_TYPE_SCALAR;
     a.count = indices.size();

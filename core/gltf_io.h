@@ -23,6 +23,7 @@
 // Not handled: skinning (skinned meshes are deformed as placed by their node transform), tangents
 // (kept as they were), Draco/meshopt compression (rejected with an error).
 #include <Eigen/Core>
+#include <cstddef>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,6 +35,10 @@ class Model;
 }
 
 namespace cw {
+
+// Appends raw bytes to buffer 0 of `model` (created if missing) as a new bufferView, 4-byte aligned;
+// returns the view's index. Shared by every glTF writer.
+int append_buffer_view(tinygltf::Model& model, const void* data, size_t size, int target);
 
 struct GltfSource {
   std::shared_ptr<const tinygltf::Model> model;

@@ -412,6 +412,13 @@ struct Renderer::Impl {
     return out;
   }
 
+  // A per-vertex vec3 transform-feedback output (positions or normals), after deforming if needed.
+  Eigen::MatrixXf read_back_vec3(GLuint buffer) {
+    update_deformation();
+    const std::vector<float> data = read_buffer(buffer, static_cast<size_t>(num_vertices) * 3);
+    return Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>>(data.data(), num_vertices, 3);
+  }
+
   void update_handle_states() {
     if (!handle_state_dirty) return;
     std::vector<float> state(static_cast<size_t>(cage_vertices), 0.0f);
@@ -864,24 +871,8 @@ Image Renderer::render_image(const Camera& camera, int width, int height) {
   return image;
 }
 
-Eigen::MatrixXf Renderer::read_back_deformed_positions() {
-  auto& r = *impl_;
-  r.update_deformation();
-  const std::vector<float> data = r.read_buffer(r.position_buffer, static_cast<size_t>(r.num_vertices) * 3);
-  Eigen::MatrixXf P(r.num_vertices, 3);
-  for (int i = 0; i < r.num_vertices; ++i)
-    for (int c = 0; c < 3; ++c) P(i, c) = data[static_cast<size_t>(i) * 3 + c];
-  return P;
-}
+Eigen::MatrixXf Renderer::read_back_deformed_positions() { return impl_->read_back_vec3(impl_->position_buffer); }
 
-Eigen::MatrixXf Renderer::read_back_deformed_normals() {
-  auto& r = *impl_;
-  r.update_deformation();
-  const std::vector<float> data = r.read_buffer(r.normal_buffer, static_cast<size_t>(r.num_vertices) * 3);
-  Eigen::MatrixXf N(r.num_vertices, 3);
-  for (int i = 0; i < r.num_vertices; ++i)
-    for (int c = 0; c < 3; ++c) N(i, c) = data[static_cast<size_t>(i) * 3 + c];
-  return N;
-}
+Eigen::MatrixXf Renderer::read_back_deformed_normals() { return impl_->read_back_vec3(impl_->normal_buffer); }
 
 }  // namespace cw

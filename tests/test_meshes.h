@@ -1,6 +1,10 @@
 #pragma once
 // Small closed meshes built in code, shared by several test files.
+#include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "core/mesh.h"
@@ -61,6 +65,45 @@ inline Mesh make_bar(int rings, int sides, double r, double length) {
   m.F.push_back(bottom);
   m.F.push_back(top);
   return m;
+}
+
+// Closed UV sphere (quads + triangle fans at the poles), radius r.
+inline Mesh uv_sphere(int rings, int segments, double r) {
+  Mesh m;
+  m.path = "uv_sphere";
+  const int n = 2 + (rings - 1) * segments;
+  m.V.resize(n, 3);
+  m.V.row(0) << 0, r, 0;
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      m.V.row(1 + (i - 1) * segments + j) << r * std::sin(th) * std::cos(ph), r * std::cos(th),
+          -r * std::sin(th) * std::sin(ph);
+    }
+  m.V.row(n - 1) << 0, -r, 0;
+  auto id = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
+  for (int j = 0; j < segments; ++j) m.F.push_back({0, id(1, j), id(1, j + 1)});
+  for (int i = 1; i + 1 < rings; ++i)
+    for (int j = 0; j < segments; ++j) m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  for (int j = 0; j < segments; ++j) m.F.push_back({n - 1, id(rings - 1, j + 1), id(rings - 1, j)});
+  return m;
+}
+
+// Vertices of the midpoint subdivision (each triangle -> 4): the new points lie on the surface, so a
+// mesh inside its cage stays inside. Only positions are produced (enough for binding benchmarks).
+inline Eigen::MatrixXd midpoint_subdivided_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+  std::map<std::pair<int, int>, int> edge_vertex;
+  std::vector<Eigen::RowVector3d> added;
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const int a = std::min(T(t, k), T(t, (k + 1) % 3)), b = std::max(T(t, k), T(t, (k + 1) % 3));
+      if (edge_vertex.emplace(std::make_pair(a, b), static_cast<int>(added.size())).second)
+        added.push_back(0.5 * (V.row(a) + V.row(b)));
+    }
+  Eigen::MatrixXd out(V.rows() + static_cast<Eigen::Index>(added.size()), 3);
+  out.topRows(V.rows()) = V;
+  for (size_t i = 0; i < added.size(); ++i) out.row(V.rows() + static_cast<Eigen::Index>(i)) = added[i];
+  return out;
 }
 
 }  // namespace cw_test

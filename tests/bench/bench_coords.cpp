@@ -14,6 +14,7 @@
 #include "core/mesh.h"
 #include "core/obj_io.h"
 #include "core/resources.h"
+#include "tests/test_meshes.h"
 
 namespace {
 
@@ -23,21 +24,7 @@ struct Scene {
   bool ok = false;
 };
 
-// Each triangle -> 4 by edge midpoints; only the vertex positions are needed for binding.
-Eigen::MatrixXd midpoint_subdivided_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
-  std::map<std::pair<int, int>, int> edge_vertex;
-  std::vector<Eigen::RowVector3d> added;
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const int a = std::min(T(t, k), T(t, (k + 1) % 3)), b = std::max(T(t, k), T(t, (k + 1) % 3));
-      if (edge_vertex.emplace(std::make_pair(a, b), static_cast<int>(added.size())).second)
-        added.push_back(0.5 * (V.row(a) + V.row(b)));
-    }
-  Eigen::MatrixXd out(V.rows() + static_cast<Eigen::Index>(added.size()), 3);
-  out.topRows(V.rows()) = V;
-  for (size_t i = 0; i < added.size(); ++i) out.row(V.rows() + static_cast<Eigen::Index>(i)) = added[i];
-  return out;
-}
+using cw_test::midpoint_subdivided_vertices;
 
 const Scene& scene() {
   static const Scene s = [] {

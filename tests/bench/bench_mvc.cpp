@@ -13,6 +13,7 @@
 #include "core/mesh.h"
 #include "core/obj_io.h"
 #include "core/resources.h"
+#include "tests/test_meshes.h"
 #include "core/weight_matrix.h"
 #include "core/winding_number.h"
 
@@ -24,23 +25,7 @@ struct Scene {
   bool ok = false;
 };
 
-// Midpoint subdivision of the triangulated mesh (each triangle -> 4): vertices stay on the surface,
-// hence inside the cage.
-Eigen::MatrixXd subdivide_vertices(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
-  std::map<std::pair<int, int>, int> midpoint;
-  std::vector<Eigen::RowVector3d> extra;
-  for (int t = 0; t < T.rows(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      int a = T(t, k), b = T(t, (k + 1) % 3);
-      if (a > b) std::swap(a, b);
-      if (midpoint.emplace(std::make_pair(a, b), static_cast<int>(V.rows() + extra.size())).second)
-        extra.push_back(0.5 * (V.row(a) + V.row(b)));
-    }
-  Eigen::MatrixXd out(V.rows() + static_cast<Eigen::Index>(extra.size()), 3);
-  out.topRows(V.rows()) = V;
-  for (size_t i = 0; i < extra.size(); ++i) out.row(V.rows() + static_cast<Eigen::Index>(i)) = extra[i];
-  return out;
-}
+using cw_test::midpoint_subdivided_vertices;
 
 const Scene& scene() {
   static const Scene s = [] {
@@ -50,7 +35,7 @@ const Scene& scene() {
       const cw::Mesh cage = cw::read_obj(cw::resource_path("assets/creature_cage.obj"));
       const cw::Mesh posed = cw::read_obj(cw::resource_path("assets/creature_cage_posed.obj"));
       sc.V = mesh.V;
-      sc.V100k = subdivide_vertices(mesh.V, cw::triangulate(mesh.F));
+      sc.V100k = midpoint_subdivided_vertices(mesh.V, cw::triangulate(mesh.F));
       sc.CV = cage.V;
       sc.CT = cw::triangulate(cage.F);
       sc.CV_posed = posed.V;

@@ -19,31 +19,13 @@
 #include "core/scene.h"
 #include "render/context.h"
 #include "render/renderer.h"
+#include "tests/test_meshes.h"
 
 namespace {
 
 constexpr int kWidth = 1280, kHeight = 720;
 
-cw::Mesh uv_sphere(int rings, int segments, double r) {
-  cw::Mesh m;
-  m.path = "uv_sphere";
-  const int n = 2 + (rings - 1) * segments;
-  m.V.resize(n, 3);
-  m.V.row(0) << 0, r, 0;
-  for (int i = 1; i < rings; ++i)
-    for (int j = 0; j < segments; ++j) {
-      const double th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
-      m.V.row(1 + (i - 1) * segments + j) << r * std::sin(th) * std::cos(ph), r * std::cos(th),
-          -r * std::sin(th) * std::sin(ph);
-    }
-  m.V.row(n - 1) << 0, -r, 0;
-  auto id = [&](int i, int j) { return 1 + (i - 1) * segments + (j % segments); };
-  for (int j = 0; j < segments; ++j) m.F.push_back({0, id(1, j), id(1, j + 1)});
-  for (int i = 1; i + 1 < rings; ++i)
-    for (int j = 0; j < segments; ++j) m.F.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
-  for (int j = 0; j < segments; ++j) m.F.push_back({n - 1, id(rings - 1, j + 1), id(rings - 1, j)});
-  return m;
-}
+using cw_test::uv_sphere;
 
 // K nearest cage vertices with normalised inverse-distance weights.
 cw::WeightMatrix nearest_weights(const Eigen::MatrixXd& V, const Eigen::MatrixXd& cage, int K) {
