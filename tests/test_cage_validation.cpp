@@ -2,6 +2,8 @@
 // with a warning), degenerate faces, and the count of mesh vertices outside the cage.
 #include <gtest/gtest.h>
 
+#include "tests/test_util.h"
+
 #include <functional>
 
 #include "core/cage_validation.h"
@@ -12,14 +14,7 @@ using namespace cw;
 
 namespace {
 
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using cw_test::error_of;
 
 // Axis-aligned box [0,2]x[0,3]x[0,4] as 6 outward quads (vertices 1-based in the text).
 const char* kBoxVertices =

@@ -2,6 +2,8 @@
 // deformed positions through .gltf and .glb (inverse transforms on export), UVs/materials/textures
 // surviving, OBJ -> glTF vertex splitting, and clear errors for truncated or inconsistent files.
 #include <gtest/gtest.h>
+
+#include "tests/test_util.h"
 #include <tiny_gltf.h>
 #include <unistd.h>
 
@@ -23,14 +25,7 @@ using cw_test::TexturedScene;
 
 namespace {
 
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using cw_test::error_of;
 
 struct TempDir {
   fs::path dir = fs::temp_directory_path() / ("cagewarp_test_gltf_" + std::to_string(::getpid()));

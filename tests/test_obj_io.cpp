@@ -2,6 +2,8 @@
 // exact round trips, and one clear error (file:line) per kind of bad input.
 #include <gtest/gtest.h>
 
+#include "tests/test_util.h"
+
 #include <filesystem>
 #include <fstream>
 
@@ -14,14 +16,7 @@ using namespace cw;
 
 namespace {
 
-std::string error_of(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using cw_test::error_of;
 
 fs::path temp_dir() {
   fs::path dir = fs::temp_directory_path() / ("cagewarp_test_obj_" + std::to_string(::getpid()));

@@ -1,12 +1,15 @@
 #pragma once
-// Small helpers shared by the tests that drive the cagewarp executable.
+// Small helpers shared by the tests.
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include "core/error.h"
 
 namespace cw_test {
 
@@ -24,6 +27,16 @@ inline std::string read_text(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// The cw::Error message fn throws, or "(no error)".
+inline std::string error_of(const std::function<void()>& fn) {
+  try {
+    fn();
+  } catch (const cw::Error& e) {
+    return e.what();
+  }
+  return "(no error)";
 }
 
 }  // namespace cw_test
