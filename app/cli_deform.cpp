@@ -230,6 +230,8 @@ int deform(const DeformArgs& a) {
     const double deform_s = BindProgress::seconds_since(t1);
     if (out.V.rows() != mesh.V.rows()) throw Error("binding returned the wrong number of positions");
     check_finite(out.V, coord_method_name(method) + " deformation");
+    if (!a.quiet)
+      for (const auto& w : binding.warnings) std::fprintf(stderr, "cagewarp: warning: %s: %s\n", a.cage.c_str(), w.c_str());
     if (!a.quiet && binding.outside_count > 0)
       std::fprintf(stderr, "cagewarp: warning: %s: %d mesh vertices lie outside the cage %s\n", a.mesh.c_str(),
                    binding.outside_count, a.cage.c_str());

@@ -122,6 +122,9 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
       break;
   }
   binding.outside_count = outside;
+  if (cage2.reversed)
+    binding.warnings.push_back("the 2D cage polygon is clockwise; its loop is used in reverse (counter-clockwise) "
+                               "order, which leaves every vertex's weight unchanged");
   return binding;
 }
 

@@ -5,6 +5,7 @@
 // append one row per cage face (s_j * n_j', the scaled normal of the posed face).
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/mesh.h"
 #include "core/weight_matrix.h"
@@ -33,6 +34,7 @@ struct CageBinding {
   Eigen::MatrixXi cage_edges;     // planar (2D) cages only: polygon edges, counter-clockwise (#E x 2)
   WeightMatrix W;                 // #mesh vertices x #controls
   int outside_count = 0;          // mesh vertices outside the cage (winding number test)
+  std::vector<std::string> warnings;  // for the user, e.g. a clockwise 2D cage used in reverse order
 
   // Control matrix for a posed cage (same vertex count as rest_cage).
   Eigen::MatrixXd controls(const Eigen::MatrixXd& posed_cage) const;

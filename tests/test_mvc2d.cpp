@@ -3,6 +3,7 @@
 // Lagrange property, linear interpolation on edges, positivity in convex polygons, bind_cage path.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -126,4 +127,21 @@ TEST(MeanValue2D, BindCageDeformsAPlanarMeshAffinelyUnderAnAffineCageMap) {
   bent.row(2) += Eigen::RowVector3d(0.5, 0, 0);
   const Eigen::MatrixXd Y = binding.W.apply_exact(binding.controls(bent));
   EXPECT_GT((Y.row(1) - P.row(1)).norm(), (Y.row(2) - P.row(2)).norm());
+}
+
+TEST(MeanValue2D, ClockwiseCageIsUsedReversedWithAWarningAndTheSameWeights) {
+  const Mesh ccw = l_polygon();
+  Mesh cw_cage = ccw;
+  std::reverse(cw_cage.F[0].begin(), cw_cage.F[0].end());
+  Eigen::MatrixXd P(3, 3);
+  P << 0.5, 0.5, 0.25, 1.5, 0.5, 0.25, 0.3, 1.7, 0.25;
+  for (CoordMethod method : {CoordMethod::MeanValue2D, CoordMethod::Green, CoordMethod::Barycentric}) {
+    const CageBinding a = bind_cage(P, ccw, method), b = bind_cage(P, cw_cage, method);
+    EXPECT_TRUE(a.warnings.empty());
+    ASSERT_EQ(b.warnings.size(), 1u);
+    EXPECT_NE(b.warnings[0].find("clockwise"), std::string::npos) << b.warnings[0];
+    // Vertex weights are per cage vertex, so the loop order does not change them (Green's edge
+    // columns follow the loop, which is counter-clockwise in both bindings).
+    EXPECT_LT((a.W.to_dense() - b.W.to_dense()).cwiseAbs().maxCoeff(), 1e-12) << coord_method_name(method);
+  }
 }
