@@ -3,7 +3,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
+#include <cstdint>
+#include <cstring>
 #include <functional>
+#include <list>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <variant>
@@ -324,6 +328,107 @@ std::shared_ptr<const Entry> parse_entry(const json& j, const fs::path& base, bo
   return e;
 }
 
+
+// Memo of deformer bindings. A stack is applied again after every edit (the editor re-parses the
+// whole stack each time), but a binding depends only on the positions the deformer receives and on
+// its rest-state fields, not on its pose. So dragging a lattice point or a cage handle, or moving a
+// slider of a later deformer, re-evaluates with the cached binding instead of binding again.
+// Items are matched by key (the entry's rest-state fields) and bit-identical input positions; the
+// least recently used go first once there are more than kMaxItems or kMaxBytes in total.
+class BindingCache {
+ public:
+  template <class T, class Make>
+  std::shared_ptr<const T> get(const std::string& key, const Eigen::MatrixXd& X, Make&& make) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = items_.begin(); it != items_.end(); ++it)
+        if (it->key == key && same_bits(it->X, X)) {
+          items_.splice(items_.begin(), items_, it);
+          return std::static_pointer_cast<const T>(items_.front().value);
+        }
+    }
+    auto value = std::make_shared<const T>(make());  // outside the lock: binds can take a while
+    const size_t bytes = sizeof(double) * static_cast<size_t>(X.size()) + bytes_of(*value);
+    std::lock_guard<std::mutex> lock(mutex_);
+    items_.push_front(Item{key, X, value, bytes});
+    total_bytes_ += bytes;
+    while (items_.size() > 1 && (items_.size() > kMaxItems || total_bytes_ > kMaxBytes)) {
+      total_bytes_ -= items_.back().bytes;
+      items_.pop_back();
+    }
+    return value;
+  }
+
+ private:
+  static constexpr size_t kMaxItems = 16;
+  static constexpr size_t kMaxBytes = size_t(1) << 30;
+  struct Item {
+    std::string key;
+    Eigen::MatrixXd X;
+    std::shared_ptr<const void> value;
+    size_t bytes;
+  };
+  static bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+    return a.rows() == b.rows() && a.cols() == b.cols() &&
+           std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<size_t>(a.size())) == 0;
+  }
+  static size_t bytes_of(const CageBinding& b) { return b.W.memory_bytes(); }
+  static size_t bytes_of(const LatticeBinding& b) {
+    return sizeof(double) * (b.basis.size() + static_cast<size_t>(b.basis_by_function.size())) + b.W.memory_bytes();
+  }
+  template <class T>
+  static size_t bytes_of(const T&) { return 0; }
+  std::mutex mutex_;
+  std::list<Item> items_;  // most recently used first
+  size_t total_bytes_ = 0;
+};
+
+BindingCache& binding_cache() {
+  static BindingCache cache;
+  return cache;
+}
+
+// 64-bit FNV-1a over raw bytes: folds file contents (a cage) or faces into a cache key.
+uint64_t fnv1a(const void* data, size_t size, uint64_t h = 1469598103934665603ull) {
+  const unsigned char* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < size; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+uint64_t hash_faces(const Polygons& F, uint64_t h = 1469598103934665603ull) {
+  for (const auto& face : F) {
+    const uint64_t n = face.size();
+    h = fnv1a(&n, sizeof n, h);
+    h = fnv1a(face.data(), face.size() * sizeof(int), h);
+  }
+  return h;
+}
+
+// The entry's fields that its binding depends on: everything but the pose, flags and children.
+std::string rest_key(const Entry& e, std::initializer_list<const char*> pose_fields) {
+  json j = e.source;
+  for (const char* field : pose_fields) j.erase(field);
+  j.erase("enabled");
+  j.erase("children");
+  return e.type + ":" + j.dump();
+}
+
+std::shared_ptr<const LatticeBinding> cached_lattice_binding(const Entry& e, const Eigen::MatrixXd& X,
+                                                             const Lattice& L) {
+  return binding_cache().get<LatticeBinding>(rest_key(e, {"points"}), X, [&] {
+    LatticeBindOptions no_matrix;  // the stack evaluates the factored form
+    no_matrix.build_weight_matrix = false;
+    return bind_lattice(X, L, no_matrix);
+  });
+}
+
+std::shared_ptr<const CageBinding> cached_cage_binding(const Entry& e, const CageSpec& s, const Eigen::MatrixXd& X) {
+  uint64_t h = fnv1a(s.cage.V.data(), sizeof(double) * static_cast<size_t>(s.cage.V.size()));
+  h = hash_faces(s.cage.F, h);
+  return binding_cache().get<CageBinding>(rest_key(e, {"pose"}) + ":" + std::to_string(h), X,
+                                          [&] { return bind_cage(X, s.cage, s.method, s.options); });
+}
+
 Eigen::MatrixXd apply_entry(const Entry& e, const Eigen::MatrixXd& X, const Polygons& F, const PointMap* parent);
 
 Eigen::MatrixXd apply_children(const Entry& e, Eigen::MatrixXd X, const Polygons& F, const PointMap& carry) {
@@ -343,29 +448,32 @@ Eigen::MatrixXd apply_entry(const Entry& e, const Eigen::MatrixXd& X, const Poly
   if (const auto* p = std::get_if<TaperParams>(&e.params)) return taper(X, *p);
   if (const auto* p = std::get_if<BendParams>(&e.params)) return bend(X, *p);
   if (const auto* p = std::get_if<Pick>(&e.params)) {
-    PickBinding b = bind_pick(vertex_adjacency(static_cast<int>(X.rows()), F), X, *p);
+    const std::string key = rest_key(e, {"delta"}) + ":" + std::to_string(hash_faces(F));
+    const auto b = binding_cache().get<PickBinding>(
+        key, X, [&] { return bind_pick(vertex_adjacency(static_cast<int>(X.rows()), F), X, *p); });
     Eigen::MatrixXd Y = X;
-    for (size_t j = 0; j < b.vertices.size(); ++j) Y.row(b.vertices[j]) += b.weights[j] * p->delta.transpose();
+    for (size_t j = 0; j < b->vertices.size(); ++j) Y.row(b->vertices[j]) += b->weights[j] * p->delta.transpose();
     return Y;
   }
-  if (const auto* p = std::get_if<PolylineSpec>(&e.params)) return bind_polyline(X, p->rest, p->options).deform(p->posed);
+  if (const auto* p = std::get_if<PolylineSpec>(&e.params))
+    return binding_cache()
+        .get<PolylineBinding>(rest_key(e, {"posed"}), X, [&] { return bind_polyline(X, p->rest, p->options); })
+        ->deform(p->posed);
   if (const auto* s = std::get_if<LatticeSpec>(&e.params)) {
     const Lattice L = s->fit_mesh ? fit_lattice(X, s->dims, s->interpolation, s->margin) : s->box;
     Eigen::MatrixXd P = s->has_points ? s->points : L.rest_points();
     if (parent) P = (*parent)(P);
-    LatticeBindOptions no_matrix;
-    no_matrix.build_weight_matrix = false;
-    if (e.children.empty()) return bind_lattice(X, L, no_matrix).deform(P);
-    const PointMap carry = [&L, &P, &no_matrix](const Eigen::MatrixXd& points) {
-      return bind_lattice(points, L, no_matrix).deform(P);
+    if (e.children.empty()) return cached_lattice_binding(e, X, L)->deform(P);
+    const PointMap carry = [&e, &L, &P](const Eigen::MatrixXd& points) {
+      return cached_lattice_binding(e, points, L)->deform(P);
     };
     return apply_children(e, X, F, carry);
   }
   const auto& s = std::get<CageSpec>(e.params);
   Eigen::MatrixXd posed = parent ? (*parent)(s.posed) : s.posed;
-  if (e.children.empty()) return bind_cage(X, s.cage, s.method, s.options).deform(posed);
-  const PointMap carry = [&s, &posed](const Eigen::MatrixXd& points) {
-    return bind_cage(points, s.cage, s.method, s.options).deform(posed);
+  if (e.children.empty()) return cached_cage_binding(e, s, X)->deform(posed);
+  const PointMap carry = [&e, &s, &posed](const Eigen::MatrixXd& points) {
+    return cached_cage_binding(e, s, points)->deform(posed);
   };
   return apply_children(e, X, F, carry);
 }

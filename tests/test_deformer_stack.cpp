@@ -261,3 +261,69 @@ TEST(DeformerStack, BadStacksGiveClearErrors) {
   EXPECT_NE(error_of(R"({"deformers": [42]})").find("deformer 1 ('?'): must be a JSON object"), std::string::npos);
   EXPECT_THROW(DeformerStack::load("/nonexistent/stack.json"), Error);
 }
+
+// Bindings are reused between applications of re-parsed stacks (the editor's edit loop); a reused
+// binding must give what a fresh bind gives, and any change the binding depends on must re-bind:
+// the input positions, the entry's rest fields, the cage file's contents, the mesh faces.
+TEST(DeformerStack, ReusedBindingsFollowEveryChangeTheyDependOn) {
+  TempDir dir;
+  const std::string cage = dir.write("box.obj", box_cage_obj(Eigen::Vector3d::Zero()));
+  dir.write("moved.obj", box_cage_obj(Eigen::Vector3d(0.3, 0, 0)));
+  const std::string stack_text = R"({"deformers": [{"type": "cage", "cage": "box.obj", "pose": "moved.obj"}]})";
+  const std::string stack_path = (dir.path() / "s.json").string();
+  const Mesh m = bar();
+  Eigen::MatrixXd shifted = m.V;
+  shifted.col(0).array() += 0.3;
+  EXPECT_LT((DeformerStack::parse(stack_text, stack_path).apply(m) - shifted).cwiseAbs().maxCoeff(), 1e-6);
+  // Other input positions (same count): the mesh scaled in x maps to itself scaled, then shifted.
+  Eigen::MatrixXd scaled = m.V;
+  scaled.col(0) *= 0.5;
+  Eigen::MatrixXd expected = scaled;
+  expected.col(0).array() += 0.3;
+  EXPECT_LT((DeformerStack::parse(stack_text, stack_path).apply(scaled, m.F) - expected).cwiseAbs().maxCoeff(), 1e-6);
+  // The rest cage file rewritten under the same name (now centred at x = -0.3, posed still at +0.3):
+  // the mesh moves by 0.6.
+  dir.write("box.obj", box_cage_obj(Eigen::Vector3d(-0.3, 0, 0)));
+  Eigen::MatrixXd twice = m.V;
+  twice.col(0).array() += 0.6;
+  EXPECT_LT((DeformerStack::parse(stack_text, stack_path).apply(m) - twice).cwiseAbs().maxCoeff(), 1e-6);
+  (void)cage;
+
+  // Pick entries: the delta is the pose (reused), n is a rest field (re-bound), and so are the faces.
+  auto pick = [&](int n, double dy) {
+    return DeformerStack::parse(R"({"deformers": [{"type": "pick", "vertex": 5, "n": )" + std::to_string(n) +
+                                    R"(, "k": 1, "delta": [0, )" + std::to_string(dy) + ", 0]}]}",
+                                "s.json");
+  };
+  auto fresh_pick = [&](const Polygons& F, int n, double dy) {
+    const PickBinding b = bind_pick(vertex_adjacency(m.num_vertices(), F), m.V, Pick{5, n, 1.0, PickMode::Rings, 0, Eigen::Vector3d(0, dy, 0)});
+    Eigen::MatrixXd Y = m.V;
+    for (size_t j = 0; j < b.vertices.size(); ++j) Y(b.vertices[j], 1) += dy * b.weights[j];
+    return Y;
+  };
+  for (int n : {1, 3, 1})
+    for (double dy : {0.1, 0.25})
+      EXPECT_LT((pick(n, dy).apply(m) - fresh_pick(m.F, n, dy)).cwiseAbs().maxCoeff(), 1e-12) << n << " " << dy;
+  const Polygons fewer(m.F.begin(), m.F.begin() + static_cast<long>(m.F.size() / 2));
+  EXPECT_LT((pick(3, 0.25).apply(m.V, fewer) - fresh_pick(fewer, 3, 0.25)).cwiseAbs().maxCoeff(), 1e-12);
+
+  // Lattice: moving the box (a rest field) re-binds; moving points re-evaluates.
+  auto lattice = [&](double x0, double px) {
+    return DeformerStack::parse(R"({"deformers": [{"type": "lattice", "dims": [2,2,2], "fit": "box", "origin": [)" +
+                                    std::to_string(x0) + R"(,-3,-3], "size": [6,6,10], "points": [[)" +
+                                    std::to_string(px) + R"(,-3,-3],[-3,-3,7],[-3,3,-3],[-3,3,7],[3,-3,-3],[3,-3,7],[3,3,-3],[3,3,7]]}]})",
+                                "s.json");
+  };
+  for (double x0 : {-3.0, -4.0})
+    for (double px : {-3.0, -2.0}) {
+      Lattice L;
+      L.dims = {2, 2, 2};
+      L.origin = Eigen::Vector3d(x0, -3, -3);
+      L.size = Eigen::Vector3d(6, 6, 10);
+      Eigen::MatrixXd P = L.rest_points();
+      P.row(0) << px, -3, -3;
+      P.rightCols(1) = L.rest_points().rightCols(1);
+      for (int r = 1; r < 8; ++r) P.row(r) << (r & 4 ? 3 : -3), (r & 2 ? 3 : -3), (r & 1 ? 7 : -3);
+      EXPECT_LT((lattice(x0, px).apply(m) - bind_lattice(m.V, L).deform(P)).cwiseAbs().maxCoeff(), 1e-12) << x0 << " " << px;
+    }
+}
