@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
@@ -21,6 +22,7 @@ struct ExportVertices {
   std::vector<int> vertex;  // glTF vertex -> mesh vertex
   std::vector<int> uv;      // glTF vertex -> mesh UV (empty without UVs)
   std::vector<uint32_t> indices;
+  std::vector<int> triangle_face;  // mesh face of each triangle in `indices`
 };
 
 ExportVertices export_vertices(const Mesh& mesh, const std::string& path) {
@@ -29,9 +31,13 @@ ExportVertices export_vertices(const Mesh& mesh, const std::string& path) {
   if (!has_uv) {
     out.vertex.resize(static_cast<size_t>(mesh.V.rows()));
     std::iota(out.vertex.begin(), out.vertex.end(), 0);
-    for (const auto& f : mesh.F)
-      for (size_t k = 1; k + 1 < f.size(); ++k)
+    for (size_t fi = 0; fi < mesh.F.size(); ++fi) {
+      const auto& f = mesh.F[fi];
+      for (size_t k = 1; k + 1 < f.size(); ++k) {
         for (int c : {f[0], f[k], f[k + 1]}) out.indices.push_back(static_cast<uint32_t>(c));
+        out.triangle_face.push_back(static_cast<int>(fi));
+      }
+    }
     return out;
   }
   std::unordered_map<int64_t, uint32_t> corner_to_vertex;
@@ -49,8 +55,10 @@ ExportVertices export_vertices(const Mesh& mesh, const std::string& path) {
     const auto& f = mesh.F[fi];
     const auto& ft = mesh.FUV[fi];
     if (ft.size() != f.size()) throw Error(path, "face " + std::to_string(fi + 1) + " has a UV index per corner missing");
-    for (size_t k = 1; k + 1 < f.size(); ++k)
+    for (size_t k = 1; k + 1 < f.size(); ++k) {
       for (size_t c : {size_t(0), k, k + 1}) out.indices.push_back(vertex_of(f[c], ft[c]));
+      out.triangle_face.push_back(static_cast<int>(fi));
+    }
   }
   return out;
 }
@@ -154,9 +162,33 @@ tinygltf::Primitive base_primitive(ModelBuilder& b, const Mesh& mesh, const Expo
     }
     prim.attributes["TEXCOORD_0"] = b.add_floats(uv, 2, TINYGLTF_TYPE_VEC2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
   }
-  prim.indices = b.add_integers(ev.indices, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
-                                ev.indices.size(), TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   return prim;
+}
+
+// The mesh's primitives: `prim` (attributes and morph targets) once per material of a glTF source,
+// each with that material's triangles and the source's materials and textures copied over; a mesh
+// without a glTF source (or whose faces no longer match it) gets one primitive without material.
+std::vector<tinygltf::Primitive> material_primitives(ModelBuilder& b, const Mesh& mesh, const ExportVertices& ev,
+                                                     const tinygltf::Primitive& prim) {
+  std::map<int, std::vector<uint32_t>> by_material;
+  const bool keep = mesh.gltf && mesh.gltf->model && mesh.gltf->face_material.size() == mesh.F.size() &&
+                    !mesh.gltf->model->materials.empty();
+  for (size_t t = 0; t < ev.triangle_face.size(); ++t) {
+    int material = keep ? mesh.gltf->face_material[static_cast<size_t>(ev.triangle_face[t])] : -1;
+    if (material >= static_cast<int>(keep ? mesh.gltf->model->materials.size() : 0)) material = -1;
+    auto& idx = by_material[material];
+    idx.insert(idx.end(), ev.indices.begin() + static_cast<long>(3 * t), ev.indices.begin() + static_cast<long>(3 * t + 3));
+  }
+  if (keep) copy_materials(*mesh.gltf->model, b.model);
+  std::vector<tinygltf::Primitive> out;
+  for (const auto& [material, idx] : by_material) {
+    tinygltf::Primitive p = prim;
+    p.material = material;
+    p.indices = b.add_integers(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size(),
+                               TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    out.push_back(std::move(p));
+  }
+  return out;
 }
 
 void check_base_mesh(const Mesh& mesh, const std::string& path) {
@@ -221,7 +253,7 @@ std::string format_morph_animation(const Mesh& base, const std::vector<double>& 
   }
   tinygltf::Mesh gmesh;
   gmesh.name = options.name;
-  gmesh.primitives.push_back(prim);
+  gmesh.primitives = material_primitives(b, base, ev, prim);
   gmesh.weights.assign(K, 0.0);
   b.model.meshes.push_back(gmesh);
 
@@ -340,7 +372,7 @@ std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& a
 
   tinygltf::Mesh gmesh;
   gmesh.name = animation.name;
-  gmesh.primitives.push_back(prim);
+  gmesh.primitives = material_primitives(b, mesh, ev, prim);
   b.model.meshes.push_back(gmesh);
 
   // Node 0: the skinned mesh (a root, no transform, as the spec asks). Nodes 1..B: joints.

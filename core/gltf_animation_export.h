@@ -16,7 +16,8 @@
 // Errors (cw::Error naming the output path): an extension other than .glb/.gltf, times not strictly
 // increasing or non-finite, a frame whose vertex count differs from the mesh, non-finite positions,
 // weights that do not match the mesh/skeleton, an unwritable file. Files are written atomically.
-// Not kept: materials/textures of a glTF source mesh (the export is a fresh model).
+// A glTF source mesh keeps its materials, textures and images: one primitive per material, all
+// sharing the vertex attributes and morph targets.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <string>

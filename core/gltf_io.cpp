@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <algorithm>
 #include <array>
 #include <limits>
 #include <map>
@@ -331,6 +332,7 @@ struct Traversal {
       auto add_triangle = [&](int a, int b, int c) {
         if (mirrored) std::swap(b, c);
         mesh.F.push_back({block.first_vertex + a, block.first_vertex + b, block.first_vertex + c});
+        source.face_material.push_back(prim.material);
       };
       const size_t n = idx.size();
       if (prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1) {
@@ -536,6 +538,41 @@ void embed_images(tinygltf::Model& model) {
     image.uri.clear();
   }
 }
+
+}  // namespace
+
+void copy_materials(const tinygltf::Model& source, tinygltf::Model& target) {
+  if (!target.materials.empty() || !target.textures.empty() || !target.samplers.empty() || !target.images.empty())
+    throw Error("copy_materials: the target model already has materials or textures");
+  target.materials = source.materials;
+  target.textures = source.textures;
+  target.samplers = source.samplers;
+  target.images = source.images;
+  for (size_t i = 0; i < target.images.size(); ++i) {
+    tinygltf::Image& image = target.images[i];
+    const tinygltf::Image& from = source.images[i];
+    if (image.image.empty() && from.bufferView >= 0 && from.bufferView < static_cast<int>(source.bufferViews.size())) {
+      const tinygltf::BufferView& view = source.bufferViews[static_cast<size_t>(from.bufferView)];
+      if (view.buffer >= 0 && view.buffer < static_cast<int>(source.buffers.size())) {
+        const auto& data = source.buffers[static_cast<size_t>(view.buffer)].data;
+        if (view.byteOffset + view.byteLength <= data.size())
+          image.image.assign(data.begin() + static_cast<long>(view.byteOffset),
+                             data.begin() + static_cast<long>(view.byteOffset + view.byteLength));
+      }
+    }
+    image.bufferView = -1;  // the source's views mean nothing in the target
+  }
+  embed_images(target);
+  for (const auto* list : {&source.extensionsUsed, &source.extensionsRequired}) {
+    auto& out = list == &source.extensionsUsed ? target.extensionsUsed : target.extensionsRequired;
+    for (const std::string& ext : *list)
+      if ((ext.rfind("KHR_materials_", 0) == 0 || ext.rfind("KHR_texture_", 0) == 0 || ext.rfind("EXT_texture_", 0) == 0) &&
+          std::find(out.begin(), out.end(), ext) == out.end())
+        out.push_back(ext);
+  }
+}
+
+namespace {
 
 void update_source_model(tinygltf::Model& model, const GltfSource& source, const Mesh& mesh,
                          const GltfWriteOptions& options) {

@@ -53,7 +53,16 @@ struct GltfSource {
     Eigen::Matrix4d world = Eigen::Matrix4d::Identity();
   };
   std::vector<Block> blocks;
+  // Per face of the Mesh (same order as Mesh::F): the material of the primitive it came from, -1 = none.
+  std::vector<int> face_material;
 };
+
+// Copies every material of `source` into `target`, which must have no materials, textures, samplers
+// or images yet (so indices, extension ones included, stay valid), with all textures, samplers and
+// images; image bytes are embedded as bufferViews of target's buffer 0 so the output stands alone.
+// Material and texture extensions in use are declared again. For writers that build a fresh model
+// from a glTF-sourced mesh (animated export).
+void copy_materials(const tinygltf::Model& source, tinygltf::Model& target);
 
 Mesh read_gltf(const std::string& path);
 // Parses a .gltf (JSON) or .glb (binary, detected by its magic) held in memory. base_dir resolves

@@ -18,7 +18,9 @@
 #include "core/global_deformations.h"
 #include "core/gltf_animation_export.h"
 #include "core/linear_blend_skinning.h"
+#include "core/gltf_io.h"
 #include "core/obj_io.h"
+#include "tests/gltf_fixtures.h"
 
 using namespace cw;
 using cw_test::make_bar;
@@ -168,6 +170,62 @@ TEST(GltfAnimation, MeshWithUVsIsSplitAndValid) {
   EXPECT_GT(m.accessors.at(static_cast<size_t>(prim.attributes.at("POSITION"))).count, static_cast<size_t>(bar.V.rows()));
   bool ok = false;
   const std::string report = validate({path}, ok);
+  EXPECT_TRUE(ok) << report;
+}
+
+// A glTF source with two materials (one textured) keeps both in morph and skin exports: one
+// primitive per material with that material's triangles, the texture's image embedded unchanged.
+TEST(GltfAnimation, MaterialsAndTexturesOfAGltfSourceAreKept) {
+  cw_test::GltfBuilder b;
+  // Two quads side by side along z (so a twist about z and a bone chain along z both apply).
+  const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 1, 1, 0, 1, 1, 1, 1, 0, 1, 1};
+  const int p = b.add_floats(pos, 3, "VEC3", true);
+  const int uv = b.add_floats({0, 1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 0, 0, 0}, 2, "VEC2", false);
+  const int first = b.add_indices(std::vector<uint16_t>{0, 1, 2, 0, 2, 3});
+  const int second = b.add_indices(std::vector<uint16_t>{4, 5, 6, 4, 6, 7, 0, 4, 7});
+  b.add_texture(cw_test::tiny_png());
+  b.j["materials"].push_back({{"name", "painted"}, {"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}});
+  b.j["materials"].push_back({{"name", "plain"}, {"pbrMetallicRoughness", {{"baseColorFactor", {0.2, 0.4, 0.6, 1.0}}}}});
+  b.j["meshes"].push_back({{"primitives",
+                            {{{"attributes", {{"POSITION", p}, {"TEXCOORD_0", uv}}}, {"indices", first}, {"material", 0}},
+                             {{"attributes", {{"POSITION", p}, {"TEXCOORD_0", uv}}}, {"indices", second}, {"material", 1}}}}});
+  b.j["nodes"].push_back({{"mesh", 0}});
+  b.j["scenes"].push_back({{"nodes", {0}}});
+  const Mesh mesh = parse_gltf(b.glb_bytes(), "two_materials.glb", "");
+  ASSERT_EQ(mesh.num_faces(), 5);
+
+  const std::vector<double> times = {0.0, 1.0};
+  const std::string morph = out_dir() + "/materials_morph.glb", skin = out_dir() + "/materials_skin.gltf";
+  write_morph_animation(morph, mesh, times, twist_frames(mesh, times));
+  SkinnedAnimation anim;
+  anim.skeleton = make_bone_chain(Eigen::Vector3d(0.5, 0.5, 0), Eigen::Vector3d(0.5, 0.5, 1), 2);
+  anim.weights = bone_weights(mesh.V, mesh.F, anim.skeleton);
+  anim.times = times;
+  anim.poses = {rest_pose(anim.skeleton), rest_pose(anim.skeleton)};
+  anim.poses[1][1] = Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
+  write_skinned_animation(skin, mesh, anim);
+  for (const std::string& path : {morph, skin}) {
+    const tinygltf::Model m = load(path);
+    ASSERT_EQ(m.materials.size(), 2u) << path;
+    EXPECT_EQ(m.materials[0].name, "painted");
+    EXPECT_EQ(m.materials[1].pbrMetallicRoughness.baseColorFactor[2], 0.6);
+    ASSERT_EQ(m.materials[0].pbrMetallicRoughness.baseColorTexture.index, 0);
+    ASSERT_EQ(m.textures.size(), 1u);
+    ASSERT_EQ(m.images.size(), 1u);
+    // The image travels as the same encoded bytes, inside the file (tinygltf decodes it on load).
+    EXPECT_EQ(m.images[0].width, 2) << path;
+    EXPECT_GE(m.images[0].bufferView, 0) << path;
+    const auto& prims = m.meshes.at(0).primitives;
+    ASSERT_EQ(prims.size(), 2u) << path;
+    for (const auto& prim : prims) {
+      const size_t count = m.accessors.at(static_cast<size_t>(prim.indices)).count;
+      EXPECT_EQ(count, prim.material == 0 ? 6u : 9u) << path;
+      EXPECT_EQ(prim.attributes.at("POSITION"), prims[0].attributes.at("POSITION"));  // shared vertices
+      EXPECT_EQ(prim.targets.size(), prims[0].targets.size());
+    }
+  }
+  bool ok = false;
+  const std::string report = validate({morph, skin}, ok);
   EXPECT_TRUE(ok) << report;
 }
 
