@@ -634,6 +634,12 @@ void update_source_model(tinygltf::Model& model, const GltfSource& source, const
       auto it = prim.attributes.find("POSITION");
       if (it == prim.attributes.end() || it->second != block.position_accessor) continue;
       it->second = pos;
+      if (options.recompute_normals) {
+        // Source tangents no longer fit the moved surface; without TANGENT, viewers derive them
+        // (MikkTSpace, as the glTF spec asks), which is what the source's normal maps expect.
+        prim.attributes.erase("TANGENT");
+        for (auto& target : prim.targets) target.erase("TANGENT");
+      }
       auto nit = prim.attributes.find("NORMAL");
       if (!options.recompute_normals || nit == prim.attributes.end()) continue;
       const std::pair<int, int> key{block.node, nit->second};

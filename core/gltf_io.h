@@ -20,8 +20,10 @@
 // A Mesh without a GltfSource (e.g. from OBJ) becomes a fresh model: one node, one primitive, uint32
 // indices, positions, normals, UVs if present, a default PBR material; vertices are split where OBJ
 // corners have different UV/normal indices.
-// Not handled: skinning (skinned meshes are deformed as placed by their node transform), tangents
-// (kept as they were), Draco/meshopt compression (rejected with an error).
+// TANGENT is dropped from deformed primitives when normals are recomputed (stale tangents would skew
+// normal maps; viewers derive MikkTSpace tangents when none are given) and kept otherwise.
+// Not handled: skinning (skinned meshes are deformed as placed by their node transform),
+// Draco/meshopt compression (rejected with an error).
 #include <Eigen/Core>
 #include <cstddef>
 #include <memory>

@@ -395,3 +395,24 @@ TEST(GltfIo, ExternalBufferAndImageFilesAreEmbeddedOnExport) {
   EXPECT_EQ(model.buffers.size(), 1u);
   EXPECT_TRUE(model.buffers[0].uri.empty());
 }
+
+// Tangents of the source do not fit a deformed surface: exporting with recomputed normals drops
+// TANGENT (viewers then derive it); keeping the source normals keeps the tangents too.
+TEST(GltfIo, DeformedExportDropsStaleTangents) {
+  TempDir tmp;
+  TexturedScene scene;
+  const int tangents = scene.b.add_floats({1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1, 1, 0, 0, 1}, 4, "VEC4", false);
+  scene.b.j["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = tangents;
+  Mesh m = parse_gltf(scene.b.gltf_text(), "scene.gltf", ".");
+  m.V = bend(m.V);
+  const std::string recomputed = tmp.file("recomputed.glb"), kept = tmp.file("kept.glb");
+  write_gltf(recomputed, m);
+  GltfWriteOptions keep_normals;
+  keep_normals.recompute_normals = false;
+  write_gltf(kept, m, keep_normals);
+  for (const auto& prim : load_model(recomputed).meshes.at(0).primitives) {
+    EXPECT_EQ(prim.attributes.count("TANGENT"), 0u);
+    EXPECT_EQ(prim.attributes.count("NORMAL"), 1u);
+  }
+  EXPECT_EQ(load_model(kept).meshes.at(0).primitives.at(0).attributes.count("TANGENT"), 1u);
+}
