@@ -58,7 +58,8 @@ endif()
 # The editor's document logic (edit commands + undo history, script parser, background binder)
 # has no GL or ImGui, so it is a library the tests link directly.
 set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURCE_DIR}/app/script.cpp
-                         ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp ${CMAKE_SOURCE_DIR}/app/editor_deformers.cpp)
+                         ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp ${CMAKE_SOURCE_DIR}/app/editor_deformers.cpp
+                         ${CMAKE_SOURCE_DIR}/app/editor_skin.cpp)
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
 target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)

@@ -101,6 +101,22 @@ void Editor::open_document(Scene scene) {
   tool_ = Tool::Cage;
   pick_vertex_ = pull_entry_ = lattice_entry_ = lattice_point_ = -1;
   playing_ = false;
+  skin_ = SkinState{};
+  joint_ = hovered_joint_ = -1;
+  chain_ui_ = default_bone_chain(*scene_.mesh);
+  std::string skin_error;
+  try {
+    skin_ = skin_from_scene(scene_);  // "animation"."skeleton", as export-anim reads it
+  } catch (const std::exception& e) {
+    skin_error = e.what();
+  }
+  if (skin_.present()) {
+    chain_ui_ = skin_.binding->chain;
+    tool_ = Tool::Skin;
+    if (!scene_.timeline.pose.empty())
+      skin_error = "the scene animates both the cage and a skeleton; the skeleton drives the mesh (delete the cage "
+                   "pose keys)";
+  }
   const Eigen::MatrixXd& V = scene_.mesh->V;
   if (scene_.camera_from_file) {
     camera_ = camera_from_params(scene_.camera);
@@ -113,6 +129,7 @@ void Editor::open_document(Scene scene) {
   std::string name = scene_.path.empty() ? scene_.mesh_file : scene_.path;
   show_info("Opened " + fs::path(name).filename().string());
   glfwSetWindowTitle(window_.window(), ("cagewarp — " + fs::path(name).filename().string()).c_str());
+  if (!skin_error.empty()) show_error(skin_error);
 }
 
 void Editor::open_path(const std::string& path) {
@@ -143,14 +160,15 @@ void Editor::redo() {
 }
 
 Eigen::MatrixXd Editor::current_positions() const {
-  Eigen::MatrixXd V = scene_.deformed_vertices();
+  // The skeleton, while there is one, replaces the cage as the control source (app/editor_skin.h).
+  Eigen::MatrixXd V = skin_active() ? skinned_positions(skin_) : scene_.deformed_vertices();
   if (scene_.stack && scene_.stack->size() > 0 && apply_stack_) V = scene_.stack->apply(V, scene_.mesh->F);
   return V;
 }
 
 void Editor::export_deformed(const std::string& path) {
   check_mesh_extension(path);
-  if (!scene_.binding_usable() && scene_.has_cage())
+  if (!skin_active() && !scene_.binding_usable() && scene_.has_cage())
     throw Error(path, "the binding is not ready yet (wait for the bind to finish)");
   Mesh out = *scene_.mesh;
   out.V = current_positions();  // CPU W*C: the same weights and controls the GPU draws with
@@ -160,6 +178,7 @@ void Editor::export_deformed(const std::string& path) {
 
 void Editor::save_scene_as(const std::string& path) {
   scene_.camera = params_from_camera(camera_);
+  store_skeleton(scene_, skin_);  // "animation"."skeleton" in the format export-anim reads
   save_scene(scene_, path);
   scene_.path = fs::absolute(path).lexically_normal().string();
   show_info("Saved " + path);
@@ -172,7 +191,7 @@ bool Editor::in_view(float x, float y) const {
 }
 
 int Editor::pick_handle(float x, float y) const {
-  if (!scene_.has_cage() || !in_view(x, y)) return -1;
+  if (!scene_.has_cage() || skin_.present() || !in_view(x, y)) return -1;  // the cage is hidden under a skeleton
   const glm::vec2 p = to_view(x, y);
   const float radius = (renderer_.style().handle_size * 0.5f + 5.0f) * ui_scale_;
   int best = -1;
@@ -204,7 +223,7 @@ void Editor::select_box(float x0, float y0, float x1, float y1, bool add) {
   const glm::vec2 a = to_view(std::min(x0, x1), std::min(y0, y1));
   const glm::vec2 b = to_view(std::max(x0, x1), std::max(y0, y1));
   std::vector<int> inside;
-  for (Eigen::Index i = 0; i < scene_.posed_cage.rows(); ++i) {
+  for (Eigen::Index i = 0; i < (skin_.present() ? 0 : scene_.posed_cage.rows()); ++i) {
     bool front = false;
     const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
     if (front && s.z >= -1.0f && s.z <= 1.0f && s.x >= a.x && s.x <= b.x && s.y >= a.y && s.y <= b.y)
@@ -263,7 +282,7 @@ void Editor::drag_screen(float dx, float dy) {
 
 void Editor::frame_all() {
   Eigen::MatrixXd P = current_positions();
-  if (scene_.has_cage()) {
+  if (scene_.has_cage() && !skin_.present()) {
     Eigen::MatrixXd both(P.rows() + scene_.posed_cage.rows(), 3);
     both << P, scene_.posed_cage;
     P = both;
@@ -324,17 +343,20 @@ void Editor::sync_renderer() {
     renderer_.set_mesh(*scene_.mesh);
     shown_mesh_ = scene_.mesh;
     shown_binding_.reset();
+    shown_skin_.reset();
     shown_heatmap_column_ = -2;
     shown_selection_ = {-1};  // set_mesh clears the renderer's selection: resend it
     positions_dirty_ = true;
   }
-  if (shown_cage_ != scene_.cage) {
-    if (scene_.cage) renderer_.set_cage(scene_.posed_cage, scene_.cage->F);
+  // Under a skeleton the cage is hidden: it does not move the mesh (app/editor_skin.h).
+  const std::shared_ptr<const Mesh> cage = skin_.present() ? nullptr : scene_.cage;
+  if (shown_cage_ != cage) {
+    if (cage) renderer_.set_cage(scene_.posed_cage, cage->F);
     else renderer_.clear_cage();
-    shown_cage_ = scene_.cage;
+    shown_cage_ = cage;
     shown_pose_ = scene_.posed_cage;
     positions_dirty_ = true;
-  } else if (scene_.cage && shown_pose_ != scene_.posed_cage) {
+  } else if (cage && shown_pose_ != scene_.posed_cage) {
     renderer_.set_cage_positions(scene_.posed_cage);
     shown_pose_ = scene_.posed_cage;
     positions_dirty_ = true;
@@ -353,6 +375,7 @@ void Editor::sync_renderer() {
     compare_shown_ = false;
     renderer_.set_mesh(*scene_.mesh);
     shown_binding_.reset();
+    shown_skin_.reset();
     shown_stack_ = false;
     shown_heatmap_column_ = -2;
     shown_selection_ = {-1};
@@ -368,9 +391,16 @@ void Editor::sync_renderer() {
   if (use_stack != shown_stack_) {
     shown_stack_ = use_stack;
     positions_dirty_ = true;
-    if (!use_stack) shown_binding_.reset();  // back from CPU positions to GPU skinning
+    if (!use_stack) shown_binding_.reset(), shown_skin_.reset();  // back from CPU positions to GPU skinning
   }
   const bool usable = scene_.binding_usable();
+  const bool skinned = skin_active();
+  if (seen_skin_ != skin_.binding || shown_skin_pose_.rows() != skin_.pose.rows() ||
+      shown_skin_pose_.cols() != skin_.pose.cols() || shown_skin_pose_ != skin_.pose) {
+    seen_skin_ = skin_.binding;  // a new chain, pose, undo or playback step
+    shown_skin_pose_ = skin_.pose;
+    positions_dirty_ = true;
+  }
   if (use_stack) {
     if (positions_dirty_) {
       try {
@@ -380,19 +410,32 @@ void Editor::sync_renderer() {
         apply_stack_ = false;
       }
       shown_binding_.reset();
+      shown_skin_.reset();
     }
+  } else if (skinned) {
+    // LBS through the same W-in-TBO path: W once per chain, C = lbs_controls(pose) per pose change.
+    if (shown_skin_ != skin_.binding) {
+      renderer_.set_weights(skin_.binding->W);
+      shown_skin_ = skin_.binding;
+      shown_binding_.reset();
+      shown_heatmap_column_ = -2;
+      positions_dirty_ = true;
+    }
+    if (positions_dirty_) renderer_.set_controls(skin_controls(skin_));
   } else if (usable) {
     if (shown_binding_ != scene_.binding) {
       renderer_.set_weights(scene_.binding->W);
       shown_binding_ = scene_.binding;
+      shown_skin_.reset();
       shown_heatmap_column_ = -2;
       positions_dirty_ = true;
     }
     if (positions_dirty_) renderer_.set_controls(scene_.binding->controls(scene_.posed_cage));
-  } else if (shown_binding_) {
+  } else if (shown_binding_ || shown_skin_) {
     // The binding no longer fits (new cage or mesh): show the rest mesh until the new one is ready.
     renderer_.set_mesh(*scene_.mesh);
     shown_binding_.reset();
+    shown_skin_.reset();
     shown_heatmap_column_ = -2;
     shown_selection_ = {-1};
   }
@@ -412,7 +455,9 @@ void Editor::sync_renderer() {
     shown_heatmap_column_ = -2;  // back to the weight heatmap (or none)
     shown_falloff_key_.clear();
   }
-  const int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
+  // Heatmap: the first selected handle's weights, or the selected bone's (W column 4b+3 = w_ib * 1).
+  int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
+  if (skinned) column = (show_heatmap_ && !use_stack && joint_ >= 0 && joint_ < skin_.bones()) ? 4 * joint_ + 3 : -1;
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
     renderer_.set_heatmap_column(column);
     shown_heatmap_column_ = column;
@@ -432,6 +477,7 @@ void Editor::handle_viewport_input() {
   const bool mouse_valid = io.MousePos.x > -1e30f;
   const bool over_view = mouse_valid && in_view(mouse.x, mouse.y) && !io.WantCaptureMouse;
   hovered_ = (over_view && drag_ == Drag::None && !comparing() && tool_ == Tool::Cage) ? pick_handle(mouse.x, mouse.y) : -1;
+  hovered_joint_ = (over_view && drag_ == Drag::None && tool_ == Tool::Skin) ? pick_joint(mouse.x, mouse.y) : -1;
 
   if (drag_ == Drag::None && over_view) {
     const bool box_key = ImGui::IsKeyDown(GLFW_KEY_B);
@@ -480,7 +526,10 @@ void Editor::handle_viewport_input() {
       if (view_2d_) camera_.pan(delta.x, delta.y, view_h_);  // 2D: no rotation out of the plane
       else camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
       if (!any_down) {
-        if (!drag_moved_ && !io.KeyShift && ImGui::IsMouseReleased(0)) scene_.selection.clear();  // click on empty space
+        if (!drag_moved_ && !io.KeyShift && ImGui::IsMouseReleased(0)) {  // click on empty space
+          scene_.selection.clear();
+          if (tool_ == Tool::Skin) joint_ = -1;
+        }
       }
       break;
     case Drag::Pan:
@@ -523,6 +572,9 @@ void Editor::handle_viewport_input() {
         }
       }
       break;
+    case Drag::Joint:
+      attempt([&] { update_joint_drag(mouse); });
+      break;
     case Drag::Box: {
       ImDrawList* dl = ImGui::GetForegroundDrawList();
       dl->AddRectFilled(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 40));
@@ -535,7 +587,7 @@ void Editor::handle_viewport_input() {
   }
   last_mouse_ = mouse;
   if (drag_ != Drag::None && !any_down) {
-    if (drag_ == Drag::Handles || drag_ == Drag::Pull || drag_ == Drag::LatticePoint) {
+    if (drag_ == Drag::Handles || drag_ == Drag::Pull || drag_ == Drag::LatticePoint || drag_ == Drag::Joint) {
       history_.close_merge();
       if (drag_moved_) show_info(history_.undo_name());
       pull_entry_ = -1;
@@ -558,7 +610,7 @@ void Editor::handle_shortcuts() {
   }
   if (ctrl && pressed(GLFW_KEY_E)) open_file_dialog(FileAction::Export);
   if (ctrl && pressed(GLFW_KEY_Q)) quit_ = true;
-  if (ctrl && pressed(GLFW_KEY_A)) {
+  if (ctrl && pressed(GLFW_KEY_A) && !skin_.present()) {  // the cage is hidden under a skeleton
     std::vector<int> all(size_t(scene_.cage_vertex_count()));
     for (size_t i = 0; i < all.size(); ++i) all[i] = int(i);
     scene_.selection = all;
@@ -566,7 +618,10 @@ void Editor::handle_shortcuts() {
   if (ctrl || io.WantCaptureKeyboard) return;
   if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) frame_all();
   if (pressed(GLFW_KEY_PERIOD) || pressed(GLFW_KEY_KP_DECIMAL)) frame_selection();
-  if (pressed(GLFW_KEY_ESCAPE)) scene_.selection.clear();
+  if (pressed(GLFW_KEY_ESCAPE)) {
+    scene_.selection.clear();
+    joint_ = -1;
+  }
   if (pressed(GLFW_KEY_H)) show_heatmap_ = !show_heatmap_;
 }
 
@@ -620,6 +675,7 @@ void Editor::frame() {
   handle_shortcuts();
   handle_viewport_input();
   sync_binding();
+  sync_skin();
   scene_.sanitize_selection();
   try {
     sync_renderer();
@@ -727,7 +783,8 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
       } else if (v == "set-position") {
         execute(make_set_position(scene_, int(n[0]), Eigen::Vector3d(n[1], n[2], n[3])));
       } else if (v == "reset-pose") {
-        execute(make_reset_pose(scene_));
+        if (skin_.present()) reset_skeleton_pose();  // the skeleton is the control source while present
+        else execute(make_reset_pose(scene_));
       } else if (v == "undo") {
         if (!history_.can_undo()) throw Error("undo: nothing to undo");
         undo();
@@ -797,6 +854,30 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
           else methods.push_back(parse_coord_method(w));
         }
         set_comparison(original, methods);
+      } else if (v == "bone-chain") {
+        create_bone_chain(parse_bone_chain_args(c.text, *scene_.mesh));
+      } else if (v == "remove-skeleton") {
+        remove_skeleton();
+      } else if (v == "select-joint") {
+        select_joint(int(n[0]));
+      } else if (v == "click-joint") {
+        const int j = int(n[0]);
+        Eigen::MatrixXd joints, tips;
+        if (j >= skin_.bones()) throw Error("click-joint: joint " + std::to_string(j) + " does not exist");
+        posed_bones(skin_, joints, tips);
+        bool front = false;
+        const glm::vec3 s = camera_.project(to_glm(joints.row(j).transpose()), view_w_, view_h_, &front);
+        if (!front) throw Error("joint " + std::to_string(j) + " is behind the camera");
+        const int hit = pick_joint(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f);  // a pixel off centre
+        if (hit < 0) throw Error("click on joint " + std::to_string(j) + " picked nothing");
+        select_joint(hit);
+      } else if (v == "expect-joint") {
+        if (joint_ != int(n[0]))
+          throw Error("expected joint " + std::to_string(int(n[0])) + " selected, have " + std::to_string(joint_));
+      } else if (v == "pose-joint") {
+        set_joint_rotation(int(n[0]), Eigen::Vector4d(n[1], n[2], n[3], n[4]), false);
+      } else if (v == "drag-joint") {
+        drag_joint(int(n[0]), float(n[1]), float(n[2]));
       } else if (v == "view-2d") {
         set_view_2d(c.text == "on");
       } else if (v == "key-pose") {

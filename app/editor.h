@@ -16,6 +16,7 @@
 
 #include "app/edit_commands.h"
 #include "app/editor_binder.h"
+#include "app/editor_skin.h"
 #include "app/script.h"
 #include "core/scene.h"
 #include "render/camera.h"
@@ -82,6 +83,18 @@ class Editor {
   void delete_keys_at(double t);  // every track's key at t
   void set_playing(bool playing);
 
+  // ---- skinning: a bone chain that replaces the cage as the control source (app/editor_skin.h) ----
+  void create_bone_chain(const BoneChainParams& chain);  // also re-binds an existing chain
+  void remove_skeleton();
+  int pick_joint(float x, float y) const;  // window pixels, -1 = none
+  void select_joint(int joint);           // -1 = none
+  void set_joint_rotation(int joint, const Eigen::Vector4d& axis_angle, bool mergeable);
+  // As a mouse would: press on joint `joint`, move to where its bone tip is drawn plus (dx, dy) pixels
+  // in a few steps, release (one undo step). The joint turns about the view axis so the tip follows.
+  void drag_joint(int joint, float dx, float dy);
+  void reset_skeleton_pose();
+  const SkinState& skin() const { return skin_; }
+
   // ---- comparison view / 2D view ----
   // Side-by-side panels with one synchronised camera: "original" (the rest mesh and cage) and/or
   // coordinate methods on the same posed cage (bound off-thread on first use). Empty = off.
@@ -106,6 +119,8 @@ class Editor {
   void draw_deformer_panel();
   void draw_pick_panel();
   void draw_lattice_overlay();
+  void draw_skin_panel();
+  void draw_skin_overlay();
   void draw_timeline();
   void draw_comparison_labels();
   void draw_comparison(float sx, float sy);
@@ -116,6 +131,13 @@ class Editor {
   };
   std::vector<ComparePanel> compare_panels() const;
   void advance_playback(double seconds);
+  bool timeline_has_keys() const;  // cage pose, parameter or skeleton keys
+  double timeline_end() const;     // latest key of any of them
+  // The skeleton drives the mesh (bound to the current mesh; sync_skin re-binds after a mesh change).
+  bool skin_active() const { return skin_.present() && skin_.binding->mesh == scene_.mesh; }
+  void sync_skin();
+  bool begin_joint_drag(const glm::vec2& mouse);  // left press in the Skin tool
+  void update_joint_drag(const glm::vec2& mouse);  // window pixels
   // Lattice of stack entry `entry` (editor-placed, "fit": "box") and its posed points; false if none.
   bool lattice_points(int entry, Eigen::MatrixXd& points, std::array<int, 3>& dims) const;
   int pick_lattice_point(float x, float y) const;
@@ -197,8 +219,19 @@ class Editor {
   std::chrono::steady_clock::time_point last_tick_{};
   float timeline_h_ = 0.0f;  // height of the timeline strip at the bottom of the view
 
+  // skinning
+  SkinState skin_;                 // edited only through make_set_skin commands
+  BoneChainParams chain_ui_;       // the Skin panel's chain parameters before "Create"
+  int joint_ = -1;                 // selected joint (view state, like the handle selection)
+  int hovered_joint_ = -1;
+  Eigen::MatrixXd joint_drag_pose_;  // pose at the start of a joint drag
+  glm::vec2 joint_drag_dir_{1, 0};   // joint -> tip on screen at the start of the drag
+  bool joint_drag_started_ = false;
+  std::shared_ptr<const SkinBinding> shown_skin_, seen_skin_;  // W the renderer holds / state last synced
+  Eigen::MatrixXd shown_skin_pose_;
+
   // pick-and-pull / lattice editing
-  enum class Tool { Cage, Pull, Lattice };
+  enum class Tool { Cage, Pull, Lattice, Skin };
   Tool tool_ = Tool::Cage;
   int pick_vertex_ = -1;       // vertex the next pull starts from
   int pick_rings_ = 4;         // n
@@ -210,7 +243,7 @@ class Editor {
   int lattice_entry_ = -1;     // stack entry whose points are shown/dragged
   int lattice_point_ = -1;     // selected lattice point
 
-  enum class Drag { None, Orbit, Pan, Handles, Box, Pull, LatticePoint };
+  enum class Drag { None, Orbit, Pan, Handles, Box, Pull, LatticePoint, Joint };
   Drag drag_ = Drag::None;
   glm::vec2 press_pos_{0}, last_mouse_{0};
   bool drag_moved_ = false;

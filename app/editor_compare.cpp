@@ -23,6 +23,8 @@ std::vector<Editor::ComparePanel> Editor::compare_panels() const {
 void Editor::set_comparison(bool original, const std::vector<CoordMethod>& methods) {
   if (methods.size() + (original ? 1 : 0) > 3) throw Error("compare: at most three panels");
   if (!methods.empty() && !scene_.has_cage()) throw Error("compare: the scene has no cage to compare methods on");
+  if ((original || !methods.empty()) && skin_.present())
+    throw Error("compare: the panels compare cage coordinates; the skeleton drives the mesh (remove it first)");
   const bool was = comparing();
   compare_original_ = original;
   compare_methods_ = methods;

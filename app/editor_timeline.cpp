@@ -1,5 +1,6 @@
-// The editor's timeline strip: keys on the cage pose and on deformer parameters (set / delete through
-// the History), play / pause / loop / fps, and a scrubber that shows every key as a diamond.
+// The editor's timeline strip: keys on the cage pose (or, while there is one, the skeleton pose: it
+// replaces the cage as the control source) and on deformer parameters (set / delete through the
+// History), play / pause / loop / fps, and a scrubber that shows every key as a diamond.
 // The current time is view state: scrubbing evaluates the tracks into the scene (apply_timeline) but
 // is not an undo step; setting or deleting a key is.
 #include <imgui.h>
@@ -19,10 +20,27 @@ void Editor::set_time(double t) {
   if (!std::isfinite(t) || t < 0) throw Error("time must be a finite number >= 0");
   scene_.timeline.time = t;
   apply_timeline(scene_);
+  // The skeleton's keys are a core KeyframeTrack of #joints x [axis, degrees], evaluated as
+  // SkeletonAnimation evaluates them for export-anim.
+  if (skin_.present() && !skin_.keys.empty() && skin_.keys.rows() == skin_.bones())
+    skin_.pose = skin_.keys.evaluate(t, scene_.timeline.loop);
+}
+
+bool Editor::timeline_has_keys() const { return scene_.timeline.has_keys() || (skin_.present() && !skin_.keys.empty()); }
+
+double Editor::timeline_end() const {
+  const double skeleton = skin_.present() ? skin_.keys.end_time() : 0.0;
+  return std::max(scene_.timeline.end_time(), skeleton);
 }
 
 void Editor::key_pose(double t) {
-  if (!scene_.has_cage()) throw Error("key-pose: the scene has no cage to key");
+  if (skin_.present()) {
+    if (!std::isfinite(t) || t < 0) throw Error("key-pose: time must be a finite number >= 0");
+    execute(make_set_skin_keys(skin_, with_key(skin_.keys, t, skin_.pose),
+                               "Key skeleton pose at " + std::to_string(t).substr(0, 5) + " s"));
+    return;
+  }
+  if (!scene_.has_cage()) throw Error("key-pose: the scene has no cage or skeleton to key");
   KeyframeTrack pose = scene_.timeline.pose;
   if (!pose.empty() && pose.rows() != scene_.posed_cage.rows()) pose = KeyframeTrack(pose.name(), pose.source());
   execute(make_set_keys(scene_, with_key(pose, t, scene_.posed_cage), scene_.timeline.params,
@@ -56,19 +74,27 @@ void Editor::delete_keys_at(double t) {
     if (it->second.empty()) it = params.erase(it);
     else ++it;
   }
+  KeyframeTrack skeleton_keys = skin_.keys;
+  if (skin_.present()) {
+    skeleton_keys = without_key(skin_.keys, t);
+    removed += size_t(skin_.keys.size() - skeleton_keys.size());
+  }
   if (removed == 0) throw Error("delete-key: no key at " + std::to_string(t) + " s");
-  execute(make_set_keys(scene_, pose, params, "Delete keys"));
+  std::vector<std::unique_ptr<EditCommand>> steps;
+  steps.push_back(make_set_keys(scene_, pose, params, "Delete keys"));
+  if (skin_.present()) steps.push_back(make_set_skin_keys(skin_, skeleton_keys, "Delete keys"));
+  execute(make_compound(std::move(steps), "Delete keys"));
 }
 
 void Editor::set_playing(bool playing) {
-  playing_ = playing && scene_.timeline.has_keys();
+  playing_ = playing && timeline_has_keys();
   last_tick_ = std::chrono::steady_clock::now();
 }
 
 void Editor::advance_playback(double seconds) {
   if (!playing_) return;
   SceneTimeline& tl = scene_.timeline;
-  const double end = tl.end_time();
+  const double end = timeline_end();
   double t = tl.time + seconds;
   if (t > end) {
     if (tl.loop && end > 0) {
@@ -93,7 +119,7 @@ void Editor::draw_timeline() {
                                  ImGuiWindowFlags_NoBringToFrontOnFocus;
   ImGui::Begin("Timeline", nullptr, flags);
   SceneTimeline& tl = scene_.timeline;
-  const double end = std::max(tl.end_time(), 1.0);
+  const double end = std::max(timeline_end(), 1.0);
 
   if (ImGui::Button(playing_ ? "Pause" : "Play", ImVec2(60 * ui_scale_, 0))) set_playing(!playing_);
   ImGui::SameLine();
@@ -103,8 +129,10 @@ void Editor::draw_timeline() {
   float t = float(tl.time);
   if (ImGui::DragFloat("##time", &t, 0.01f, 0.0f, 1e4f, "t = %.2f s")) attempt([&] { set_time(std::max(0.0f, t)); });
   ImGui::SameLine();
-  ImGui::BeginDisabled(!scene_.has_cage());
-  if (ImGui::Button("Key pose")) attempt([&] { key_pose(tl.time); });
+  ImGui::BeginDisabled(!scene_.has_cage() && !skin_.present());
+  if (ImGui::Button(skin_.present() ? "Key skeleton" : "Key pose")) attempt([&] { key_pose(tl.time); });
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(skin_.present() ? "Key every joint's rotation at t" : "Key the cage pose at t");
   ImGui::EndDisabled();
   ImGui::SameLine();
   if (ImGui::Button("Delete key")) attempt([&] { delete_keys_at(tl.time); });
@@ -126,8 +154,9 @@ void Editor::draw_timeline() {
     const double at = std::clamp((ImGui::GetIO().MousePos.x - x0) / (x1 - x0), 0.0f, 1.0f) * end;
     // Snap to a key within 6 px so keys are easy to land on for "Delete key".
     double snapped = at;
-    for (const Keyframe& k : tl.pose.keys())
-      if (std::abs(to_x(k.time) - to_x(at)) < 6 * ui_scale_) snapped = k.time;
+    for (const KeyframeTrack* track : {&tl.pose, &skin_.keys})
+      for (const Keyframe& k : track->keys())
+        if (std::abs(to_x(k.time) - to_x(at)) < 6 * ui_scale_) snapped = k.time;
     attempt([&] { set_time(snapped); });
   }
   dl->AddRectFilled(ImVec2(x0, ym - 2), ImVec2(x1, ym + 2), IM_COL32(70, 76, 88, 255), 2.0f);
@@ -141,12 +170,15 @@ void Editor::draw_timeline() {
     dl->AddQuadFilled(ImVec2(x, y - r), ImVec2(x + r, y), ImVec2(x, y + r), ImVec2(x - r, y), colour);
   };
   for (const Keyframe& k : tl.pose.keys()) diamond(k.time, IM_COL32(255, 160, 40, 255), -6 * ui_scale_);
+  if (skin_.present())  // skeleton keys: the bone colour
+    for (const Keyframe& k : skin_.keys.keys()) diamond(k.time, IM_COL32(150, 170, 255, 255), -6 * ui_scale_);
   for (const auto& [name, track] : tl.params)
     for (const Keyframe& k : track.keys()) diamond(k.time, IM_COL32(60, 210, 200, 255), 0);
   const float xp = to_x(std::min(tl.time, end));
   dl->AddLine(ImVec2(xp, p0.y), ImVec2(xp, p0.y + height), IM_COL32(240, 240, 245, 255), 2.0f * ui_scale_);
-  if (!tl.has_keys())
-    dl->AddText(ImVec2(x0 + 8, p0.y), IM_COL32(150, 155, 165, 255), "No keys: pose the cage, then Key pose");
+  if (!timeline_has_keys())
+    dl->AddText(ImVec2(x0 + 8, p0.y), IM_COL32(150, 155, 165, 255),
+                skin_.present() ? "No keys: pose the joints, then Key skeleton" : "No keys: pose the cage, then Key pose");
   ImGui::End();
 }
 

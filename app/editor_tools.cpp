@@ -196,6 +196,8 @@ bool Editor::begin_tool_drag(const glm::vec2& mouse) {
     lattice_point_ = point;
     drag_anchor_ = P.row(point).transpose();
     drag_ = Drag::LatticePoint;
+  } else if (tool_ == Tool::Skin) {
+    return begin_joint_drag(mouse);
   } else {
     return false;
   }
@@ -210,7 +212,14 @@ bool Editor::begin_tool_drag(const glm::vec2& mouse) {
 void Editor::draw_pick_panel() {
   if (!ImGui::CollapsingHeader("Tools", ImGuiTreeNodeFlags_DefaultOpen)) return;
   int tool = int(tool_);
+  // Cage and Skin are the two control sources; only one is there to edit (app/editor_skin.h).
+  ImGui::BeginDisabled(skin_.present());
   ImGui::RadioButton("Cage", &tool, int(Tool::Cage));
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!skin_.present());
+  ImGui::RadioButton("Skin", &tool, int(Tool::Skin));
+  ImGui::EndDisabled();
   ImGui::SameLine();
   ImGui::RadioButton("Pick & pull", &tool, int(Tool::Pull));
   ImGui::SameLine();
@@ -476,13 +485,19 @@ void Editor::run_deformer_script_command(const ScriptCommand& c) {
     if (stack_size() != int(n[0]))
       throw Error("expected " + std::to_string(int(n[0])) + " deformers, have " + std::to_string(stack_size()));
   } else if (v == "tool") {
-    if (c.text == "cage") tool_ = Tool::Cage;
+    if (c.text == "cage") {
+      if (skin_.present()) throw Error("tool cage: the skeleton drives the mesh (remove-skeleton first)");
+      tool_ = Tool::Cage;
+    } else if (c.text == "skin") {
+      if (!skin_.present()) throw Error("tool skin: create a bone chain first (bone-chain N)");
+      tool_ = Tool::Skin;
+    }
     else if (c.text == "pull") tool_ = Tool::Pull;
     else if (c.text == "lattice") {
       if (lattice_entry_ < 0) throw Error("tool lattice: create a lattice first (add-deformer lattice)");
       tool_ = Tool::Lattice;
     } else {
-      throw Error("tool: expected cage, pull or lattice");
+      throw Error("tool: expected cage, skin, pull or lattice");
     }
   } else if (v == "pick") {
     tool_ = Tool::Pull;

@@ -123,6 +123,7 @@ void Editor::draw_ui() {
   draw_status_bar();
   draw_heatmap_legend();
   draw_lattice_overlay();
+  draw_skin_overlay();
   draw_timeline();
   draw_comparison_labels();
   draw_file_dialog();
@@ -161,8 +162,9 @@ void Editor::draw_menu_bar() {
       scene_.selection = all;
     }
     if (ImGui::MenuItem("Select none", "Esc")) scene_.selection.clear();
-    if (ImGui::MenuItem("Reset pose", nullptr, false, scene_.has_cage()))
-      attempt([&] { execute(make_reset_pose(scene_)); });
+    if (ImGui::MenuItem(skin_.present() ? "Reset skeleton pose" : "Reset pose", nullptr, false,
+                        scene_.has_cage() || skin_.present()))
+      attempt([&] { skin_.present() ? reset_skeleton_pose() : execute(make_reset_pose(scene_)); });
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -188,6 +190,7 @@ void Editor::draw_menu_bar() {
         "Left drag on empty space / Alt+left: orbit      Middle drag / Shift+right: pan      Wheel: zoom\n"
         "Click a handle: select      Shift+click: add/remove      Ctrl+drag or B+drag: box select\n"
         "Drag a selected handle: move in the view plane (hold X, Y or Z for that axis)\n"
+        "Skin tool: click a joint to select it, drag it to turn the bone about the view axis\n"
         "F / Home: frame all      .: frame selection      H: heatmap      Esc: select none\n"
         "Ctrl+Z: undo      Ctrl+Shift+Z / Ctrl+Y: redo      Drop a .json or mesh file on the window to open it");
     ImGui::EndMenu();
@@ -224,7 +227,14 @@ void Editor::draw_inspector() {
   }
 
   // ---- cage ----
-  if (ImGui::CollapsingHeader("Cage", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (skin_.present()) {
+    // The skeleton replaces the cage as the control source: the cage's panels come back with
+    // "Remove skeleton" (app/editor_skin.h).
+    if (ImGui::CollapsingHeader("Cage", ImGuiTreeNodeFlags_DefaultOpen))
+      ImGui::TextDisabled(scene_.has_cage() ? "Kept but hidden: the skeleton drives the mesh"
+                                            : "The skeleton drives the mesh");
+    draw_skin_panel();
+  } else if (ImGui::CollapsingHeader("Cage", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::AlignTextToFramePadding();
     ImGui::TextUnformatted("Box cage");
     ImGui::SameLine();
@@ -244,7 +254,7 @@ void Editor::draw_inspector() {
   }
 
   // ---- coordinates ----
-  if (ImGui::CollapsingHeader("Coordinates", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (!skin_.present() && ImGui::CollapsingHeader("Coordinates", ImGuiTreeNodeFlags_DefaultOpen)) {
     ImGui::SetNextItemWidth(-1);
     if (ImGui::BeginCombo("##method", method_info(scene_.method).label)) {
       for (const auto& m : kMethods) {
@@ -306,7 +316,7 @@ void Editor::draw_inspector() {
   }
 
   // ---- selection ----
-  if (ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) {
+  if (!skin_.present() && ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) {
     const auto& sel = scene_.selection;
     if (sel.empty()) {
       ImGui::TextDisabled("Click a cage handle to select it");
@@ -332,6 +342,7 @@ void Editor::draw_inspector() {
   }
 
   draw_pick_panel();
+  if (!skin_.present()) draw_skin_panel();  // "Create bone chain" below the cage's panels
   draw_deformer_panel();
 
   // ---- display ----
@@ -405,6 +416,9 @@ void Editor::draw_status_bar() {
                 cv, cf, bound ? std::to_string(scene_.binding->outside_count).c_str() : "–",
                 binder_.busy() ? "…" : bound ? (std::to_string(int(bind_seconds_ * 1000)) + " ms").c_str() : "–",
                 frame_ms_);
+  if (skin_.present())  // the skeleton is the control source: say so instead of the cage's numbers
+    std::snprintf(right, sizeof right, "mesh %d v / %d f   skeleton %d bones (LBS, cage hidden)   %.1f ms/frame", mv,
+                  mf, skin_.bones(), frame_ms_);
   const float w = ImGui::CalcTextSize(right).x;
   ImGui::SameLine(std::max(ImGui::GetCursorPosX() + 20.0f, io.DisplaySize.x - w - 12 * ui_scale_));
   ImGui::TextDisabled("%s", right);
@@ -420,12 +434,17 @@ void Editor::draw_heatmap_legend() {
   const float s = ui_scale_;
   const ImVec2 size(260 * s, 64 * s);
   const float status_h = ImGui::GetFrameHeight() + 6.0f * s;
-  ImGui::SetNextWindowPos(ImVec2(view_x_ + 14 * s, ImGui::GetIO().DisplaySize.y - status_h - size.y - 14 * s));
+  // Above the timeline strip (drawn after this window; its height is last frame's).
+  ImGui::SetNextWindowPos(
+      ImVec2(view_x_ + 14 * s, ImGui::GetIO().DisplaySize.y - status_h - timeline_h_ - size.y - 8 * s));
   ImGui::SetNextWindowSize(size);
   ImGui::SetNextWindowBgAlpha(0.80f);
   ImGui::Begin("##legend", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoInputs |
                                         ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
-  ImGui::Text("Weights of handle %d", shown_heatmap_column_);
+  if (skin_active() && shown_heatmap_column_ % 4 == 3 && shown_heatmap_column_ / 4 < skin_.bones())
+    ImGui::Text("Weights of %s", skin_.binding->skeleton.joints[size_t(shown_heatmap_column_ / 4)].name.c_str());
+  else
+    ImGui::Text("Weights of handle %d", shown_heatmap_column_);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 p = ImGui::GetCursorScreenPos();
   const float w = ImGui::GetContentRegionAvail().x, h = 10 * s;

@@ -56,7 +56,7 @@ const std::map<std::string, Signature>& signatures() {
       {"move-deformer", {Args::Ints, 2, 2, "move-deformer FROM TO"}},
       {"remove-deformer", {Args::Ints, 1, 1, "remove-deformer INDEX"}},
       {"expect-deformers", {Args::Ints, 1, 1, "expect-deformers N"}},
-      {"tool", {Args::Text, 0, 0, "tool cage|pull|lattice"}},
+      {"tool", {Args::Text, 0, 0, "tool cage|skin|pull|lattice"}},
       {"pick", {Args::Ints, 1, 1, "pick VERTEX"}},
       {"pick-at", {Args::Numbers, 2, 2, "pick-at X Y"}},
       {"pull", {Args::Numbers, 3, 3, "pull DX DY DZ"}},
@@ -74,6 +74,13 @@ const std::map<std::string, Signature>& signatures() {
       {"loop", {Args::Text, 0, 0, "loop on|off"}},
       {"compare", {Args::Text, 0, 0, "compare off | compare [original] METHOD [METHOD ...]"}},
       {"view-2d", {Args::Text, 0, 0, "view-2d on|off"}},
+      {"bone-chain", {Args::Text, 0, 0, "bone-chain N [power=P] [smoothing=S] [start=x,y,z] [end=x,y,z]"}},
+      {"remove-skeleton", {Args::None, 0, 0, "remove-skeleton"}},
+      {"select-joint", {Args::Ints, 1, 1, "select-joint J"}},
+      {"click-joint", {Args::Ints, 1, 1, "click-joint J"}},
+      {"expect-joint", {Args::Ints, 1, 1, "expect-joint J"}},
+      {"pose-joint", {Args::Numbers, 5, 5, "pose-joint J AXIS_X AXIS_Y AXIS_Z DEGREES"}},
+      {"drag-joint", {Args::Numbers, 3, 3, "drag-joint J DX DY"}},
       {"quit", {Args::None, 0, 0, "quit"}},
   };
   return table;
@@ -141,6 +148,7 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
           double v = 0;
           if (!parse_number(args[k], v)) throw usage("'" + args[k] + "' is not a number");
           const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0) ||
+                                    ((cmd.verb == "pose-joint" || cmd.verb == "drag-joint") && k == 0) ||
                                     (cmd.verb == "set-falloff" && k == 0) ||
                                     (cmd.verb == "move-lattice-point" && k + 3 < args.size());
           if (integer_slot && (v != std::floor(v) || v < 0))

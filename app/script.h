@@ -30,7 +30,7 @@
 //                               dims=4,4,4 interpolation=bernstein); unset fields get fitted defaults
 //   set-param I KEY VALUE       one field of deformer I (README's 'Deformer stack files')
 //   toggle-deformer I | remove-deformer I | move-deformer FROM TO | expect-deformers N
-//   tool cage|pull|lattice      the viewport's left-drag tool
+//   tool cage|skin|pull|lattice the viewport's left-drag tool
 //   pick V | pick-at X Y        pick-and-pull: choose mesh vertex V (or ray-pick under a window pixel)
 //   pull DX DY DZ               pull the picked vertex by a world vector (one undo step)
 //   set-falloff N K             rings n and exponent k of the next pull
@@ -43,6 +43,15 @@
 //   expect-time T
 //   compare [original] M [M ...] | compare off   side-by-side panels (at most 3), one camera
 //   view-2d on|off              2D view: looking down -z, near-orthographic, pan instead of orbit
+//   bone-chain N [power=P] [smoothing=S] [start=x,y,z] [end=x,y,z]
+//                               Skin tool: N bones (1..32), by default along the mesh's longest bounding-box
+//                               axis; weights w ∝ (d + eps)^-P with S smoothing rounds. Replaces the cage as
+//                               the control source (reset-pose and key-pose then act on the skeleton)
+//   remove-skeleton             back to the cage
+//   select-joint J | click-joint J | expect-joint J   select joint J (click-joint: where it is drawn)
+//   pose-joint J AX AY AZ DEG   joint J's local rotation as axis and degrees (absolute)
+//   drag-joint J DX DY          press on joint J, drag the mouse to its drawn tip + (DX, DY) pixels: the
+//                               joint turns about the view axis so the tip follows (one undo step)
 //   quit
 #include <string>
 #include <vector>
