@@ -146,17 +146,6 @@ Eigen::MatrixXd rest_pose_values(int bones) {
   return pose;
 }
 
-std::vector<Eigen::Quaterniond> pose_rotations(const Eigen::MatrixXd& pose) {
-  // Same reading as SkeletonAnimation::at, so the editor shows what export-anim writes.
-  std::vector<Eigen::Quaterniond> q;
-  for (Eigen::Index b = 0; b < pose.rows(); ++b) {
-    const Eigen::Vector3d axis = pose.row(b).head<3>().transpose();
-    const double angle = pose(b, 3) * M_PI / 180.0;
-    q.push_back(axis.norm() > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized()))
-                                : Eigen::Quaterniond::Identity());
-  }
-  return q;
-}
 
 Eigen::Vector4d axis_angle_degrees(const Eigen::Quaterniond& q) {
   const Eigen::AngleAxisd aa(q.normalized());
@@ -172,7 +161,7 @@ Eigen::Vector4d axis_angle_degrees(const Eigen::Quaterniond& q) {
 
 Eigen::MatrixXd skin_controls(const SkinState& state) {
   if (!state.present()) throw Error("there is no skeleton");
-  return lbs_controls(state.binding->skeleton.skinning_transforms(pose_rotations(state.pose)));
+  return lbs_controls(state.binding->skeleton.skinning_transforms(axis_angle_rotations(state.pose)));
 }
 
 Eigen::MatrixXd skinned_positions(const SkinState& state) { return state.binding->W.apply(skin_controls(state)); }
@@ -182,7 +171,7 @@ void posed_bones(const SkinState& state, Eigen::MatrixXd& joints, Eigen::MatrixX
   joints.resize(n, 3);
   tips.resize(n, 3);
   if (n == 0) return;
-  const auto G = state.binding->skeleton.posed_transforms(pose_rotations(state.pose));
+  const auto G = state.binding->skeleton.posed_transforms(axis_angle_rotations(state.pose));
   for (int b = 0; b < n; ++b) {
     joints.row(b) = G[size_t(b)].translation().transpose();
     tips.row(b) = (G[size_t(b)] * state.binding->skeleton.joints[size_t(b)].tip).transpose();
@@ -194,7 +183,7 @@ Eigen::MatrixXd rotate_joint(const SkinState& state, int joint, const Eigen::Vec
   if (!(axis.norm() > 0) || !axis.allFinite() || !std::isfinite(degrees))
     throw Error("rotate joint: the axis must be non-zero and the angle finite");
   const Skeleton& s = state.binding->skeleton;
-  const auto q = pose_rotations(state.pose);
+  const auto q = axis_angle_rotations(state.pose);
   const auto G = s.posed_transforms(q);
   const Joint& j = s.joints[size_t(joint)];
   const Eigen::Matrix3d parent =

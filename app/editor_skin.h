@@ -72,8 +72,6 @@ struct SkinState {
 
 // #bones x 4 rows of [1, 0, 0, 0] (no rotation, written as in README's example).
 Eigen::MatrixXd rest_pose_values(int bones);
-// Axis-angle rows (degrees; a zero axis = no rotation) -> unit quaternions.
-std::vector<Eigen::Quaterniond> pose_rotations(const Eigen::MatrixXd& pose);
 // [axis x, axis y, axis z, degrees] of a rotation; [1, 0, 0, 0] for the identity.
 Eigen::Vector4d axis_angle_degrees(const Eigen::Quaterniond& q);
 

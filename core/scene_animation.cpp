@@ -383,8 +383,7 @@ Eigen::MatrixXd AnimatedGlobalDeformer::apply(const Eigen::MatrixXd& P, double t
   return bend(P, p);
 }
 
-std::vector<Eigen::Quaterniond> SkeletonAnimation::at(double t, bool loop) const {
-  const Eigen::MatrixXd P = pose.evaluate(t, loop);
+std::vector<Eigen::Quaterniond> axis_angle_rotations(const Eigen::MatrixXd& P) {
   std::vector<Eigen::Quaterniond> q;
   for (Eigen::Index b = 0; b < P.rows(); ++b) {
     const Eigen::Vector3d axis = P.row(b).head<3>().transpose();
@@ -393,6 +392,10 @@ std::vector<Eigen::Quaterniond> SkeletonAnimation::at(double t, bool loop) const
                                 : Eigen::Quaterniond::Identity());
   }
   return q;
+}
+
+std::vector<Eigen::Quaterniond> SkeletonAnimation::at(double t, bool loop) const {
+  return axis_angle_rotations(pose.evaluate(t, loop));
 }
 
 bool SceneAnimation::skeleton_only() const {

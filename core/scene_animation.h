@@ -42,6 +42,9 @@ struct AnimatedGlobalDeformer {
   Eigen::MatrixXd apply(const Eigen::MatrixXd& P, double t, bool loop) const;
 };
 
+// Local joint rotations from rows (axis x, y, z, angle in degrees); a zero axis is the identity.
+std::vector<Eigen::Quaterniond> axis_angle_rotations(const Eigen::MatrixXd& axis_angle_degrees);
+
 // A bone chain with LBS weights and keyed local joint rotations.
 struct SkeletonAnimation {
   Skeleton skeleton;

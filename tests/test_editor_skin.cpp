@@ -41,7 +41,7 @@ Eigen::MatrixXd reference_lbs(const cw::Mesh& mesh, const BoneChainParams& c, co
   options.power = c.power;
   options.smoothing_iterations = c.smoothing;
   const Eigen::MatrixXd weights = cw::bone_weights(mesh.V, mesh.F, skeleton, options);
-  return cw::linear_blend_skinning(mesh.V, weights, skeleton.skinning_transforms(cw::app::pose_rotations(pose)));
+  return cw::linear_blend_skinning(mesh.V, weights, skeleton.skinning_transforms(cw::axis_angle_rotations(pose)));
 }
 
 class SkinModel : public ::testing::Test {
@@ -158,9 +158,9 @@ TEST_F(SkinModel, AxisAngleRoundTrip) {
   for (const Eigen::Vector4d& aa : {Eigen::Vector4d(0, 0, 1, 30), Eigen::Vector4d(1, 1, 0, -120),
                                     Eigen::Vector4d(0, 1, 0, 179), Eigen::Vector4d(1, 0, 0, 0)}) {
     Eigen::MatrixXd row = aa.transpose();
-    const Eigen::Quaterniond q = cw::app::pose_rotations(row)[0];
+    const Eigen::Quaterniond q = cw::axis_angle_rotations(row)[0];
     Eigen::MatrixXd back = cw::app::axis_angle_degrees(q).transpose();
-    EXPECT_LT(q.angularDistance(cw::app::pose_rotations(back)[0]), 1e-12);
+    EXPECT_LT(q.angularDistance(cw::axis_angle_rotations(back)[0]), 1e-12);
     EXPECT_GE(back(0, 3), 0.0);
     EXPECT_LE(back(0, 3), 180.0 + 1e-9);
   }
@@ -259,21 +259,8 @@ TEST_F(SkinModel, BadInputIsAClearError) {
 
 namespace {
 
-struct CommandRun {
-  int status = -1;
-  std::string output;
-};
-
-CommandRun run(const std::string& command) {
-  CommandRun r;
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  char buffer[512];
-  while (fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using CommandRun = cw_test::CommandResult;
+CommandRun run(const std::string& command) { return cw_test::run_command(command); }
 
 // Each process starts xvfb-run's display search elsewhere (ctest runs tests in parallel).
 std::string xvfb() {

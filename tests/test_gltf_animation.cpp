@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/test_meshes.h"
+#include "tests/test_util.h"
 #include <tiny_gltf.h>
 
 #include <cmath>
@@ -37,17 +38,9 @@ static std::string out_dir() {
 static std::string validate(const std::vector<std::string>& files, bool& ok) {
   std::string cmd = "node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js'";
   for (const auto& f : files) cmd += " '" + f + "'";
-  cmd += " 2>&1";
-  std::string output;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) {
-    ok = false;
-    return "cannot run node";
-  }
-  char buffer[512];
-  while (fgets(buffer, sizeof buffer, pipe)) output += buffer;
-  ok = pclose(pipe) == 0;
-  return output;
+  const cw_test::CommandResult r = cw_test::run_command(cmd);
+  ok = r.status == 0;
+  return r.output;
 }
 
 static tinygltf::Model load(const std::string& path) {
@@ -373,21 +366,10 @@ TEST(GltfAnimation, BadInputIsAnError) {
 
 // ---- the export-anim command ----
 
-struct RunResult {
-  int status = -1;
-  std::string output;  // stdout + stderr
-};
+using RunResult = cw_test::CommandResult;
 
 static RunResult run_cagewarp(const std::string& args) {
-  RunResult r;
-  const std::string cmd = "'" + std::string(CAGEWARP_BINARY) + "' " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return r;
-  char buffer[512];
-  while (fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return cw_test::run_command("'" + std::string(CAGEWARP_BINARY) + "' " + args);
 }
 
 static void write_text(const std::string& path, const std::string& text) {

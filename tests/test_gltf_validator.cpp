@@ -2,6 +2,8 @@
 // The validator (npm gltf-validator) lives in build/node, installed by .ci/install-deps.sh; when
 // node or the validator is missing these tests FAIL (they never skip) and say how to install it.
 #include <gtest/gtest.h>
+
+#include "tests/test_util.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,22 +23,8 @@ namespace {
 
 const fs::path kSource = CAGEWARP_SOURCE_DIR;
 
-struct CommandResult {
-  int status = -1;
-  std::string output;
-};
-
-CommandResult run(const std::string& command) {
-  CommandResult r;
-  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-  if (!pipe) return r;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
-  const int raw = ::pclose(pipe);
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return r;
-}
+using cw_test::CommandResult;
+CommandResult run(const std::string& command) { return cw_test::run_command(command); }
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 
