@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/scene_animation.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
 
@@ -117,43 +118,7 @@ static void read_timeline(const SceneReader& r, const json& doc, Scene& scene) {
     if (!a["loop"].is_boolean()) r.fail("animation.loop must be true or false");
     tl.loop = a["loop"].get<bool>();
   }
-  if (a.contains("cage_pose")) {
-    if (!scene.cage) r.fail("animation.cage_pose needs a \"cage\"");
-    const json& track = a["cage_pose"];
-    const json& keys = track.is_object() ? track.value("keys", json::array()) : track;
-    if (!keys.is_array()) r.fail("animation.cage_pose: expected a list of keys");
-    Interpolation fallback = Interpolation::Linear;
-    try {
-      if (track.is_object() && track.contains("interpolation"))
-        fallback = parse_interpolation(track["interpolation"].get<std::string>(), "animation.cage_pose");
-      KeyframeTrack pose("animation.cage_pose", r.scene_path);
-      for (size_t k = 0; k < keys.size(); ++k) {
-        const json& key = keys[k];
-        const std::string where = "animation.cage_pose key " + std::to_string(k + 1);
-        if (!key.is_object() || !key.contains("time") || !key.contains("pose"))
-          r.fail(where + ": expected {\"time\": t, \"pose\": ...}");
-        const double t = r.number(key["time"], where + ".time");
-        Eigen::MatrixXd value;
-        const json& v = key["pose"];
-        if (v.is_string() && v.get<std::string>() == "rest") value = scene.cage->V;
-        else if (v.is_string() && v.get<std::string>() == "scene") value = scene.posed_cage;
-        else if (v.is_string()) value = load_pose(r.resolve(v, "pose"), *scene.cage);
-        else value = r.points(v, where + ".pose");
-        if (value.rows() != scene.cage->V.rows())
-          r.fail(where + ": pose has " + std::to_string(value.rows()) + " vertices but the cage has " +
-                 std::to_string(scene.cage->V.rows()));
-        const Interpolation interpolation =
-            key.contains("interpolation") ? parse_interpolation(key["interpolation"].get<std::string>(), where) : fallback;
-        pose.add_key(t, value, interpolation);
-      }
-      if (!pose.empty()) pose.validate();
-      tl.pose = pose;
-    } catch (const json::exception& e) {
-      r.fail(std::string("animation.cage_pose: ") + e.what());
-    } catch (const Error& e) {
-      r.fail(e.what());
-    }
-  }
+  if (a.contains("cage_pose")) tl.pose = parse_cage_pose_track(a["cage_pose"], scene, r.scene_path);
   if (doc.contains("stack_keys")) {
     const json& sk = doc["stack_keys"];
     if (!sk.is_object()) r.fail("\"stack_keys\" must be an object of \"ENTRY.FIELD\": [keys]");

@@ -149,6 +149,22 @@ json read_json(const std::string& path) {
   }
 }
 
+// animation.cage_pose: keys of #cage vertices x 3, each "rest", "scene", a pose file or inline points.
+KeyframeTrack read_cage_pose(const Reader& r, const json& track, const Scene& scene) {
+  const std::string where = "animation.cage_pose";
+  if (!scene.cage) r.fail(where, "needs a \"cage\"");
+  const Mesh& cage = *scene.cage;
+  return r.track(track, where, "pose", [&](const json& v, const std::string& w) {
+    if (v.is_string() && v.get<std::string>() == "rest") return Eigen::MatrixXd(cage.V);
+    if (v.is_string() && v.get<std::string>() == "scene") return Eigen::MatrixXd(scene.posed_cage);
+    if (v.is_string()) return load_pose(r.resolve(v, w), cage);
+    Eigen::MatrixXd P = r.points(v, w);
+    if (P.rows() != cage.V.rows())
+      r.fail(w, std::to_string(P.rows()) + " points for a cage of " + std::to_string(cage.V.rows()) + " vertices");
+    return P;
+  });
+}
+
 SceneAnimation parse_with(const json& doc, const Scene& scene, const Reader& r) {
   if (!doc.is_object() || !doc.contains("animation")) throw Error(r.file, "no \"animation\" section");
   const json& a = doc["animation"];
@@ -174,19 +190,7 @@ SceneAnimation parse_with(const json& doc, const Scene& scene, const Reader& r) 
   }
   const Mesh& mesh = *scene.mesh;
 
-  if (a.contains("cage_pose")) {
-    if (!scene.cage) r.fail(A + ".cage_pose", "the scene has no \"cage\"");
-    const Mesh& cage = *scene.cage;
-    anim.cage_pose = r.track(a["cage_pose"], A + ".cage_pose", "pose", [&](const json& v, const std::string& w) {
-      if (v.is_string() && v.get<std::string>() == "rest") return Eigen::MatrixXd(cage.V);
-      if (v.is_string() && v.get<std::string>() == "scene") return Eigen::MatrixXd(scene.posed_cage);
-      if (v.is_string()) return load_pose(r.resolve(v, w), cage);
-      Eigen::MatrixXd P = r.points(v, w);
-      if (P.rows() != cage.V.rows())
-        r.fail(w, std::to_string(P.rows()) + " points for a cage of " + std::to_string(cage.V.rows()) + " vertices");
-      return P;
-    });
-  }
+  if (a.contains("cage_pose")) anim.cage_pose = read_cage_pose(r, a["cage_pose"], scene);
 
   if (a.contains("lattice")) {
     const json& l = a["lattice"];
@@ -438,6 +442,11 @@ Eigen::MatrixXd SceneAnimation::positions_at(double t) const {
 Eigen::MatrixXd SceneAnimation::cage_at(double t) const {
   if (cage_pose) return cage_pose->evaluate(t, timeline.loop());
   return rest_cage_;
+}
+
+KeyframeTrack parse_cage_pose_track(const json& track, const Scene& scene, const std::string& scene_path) {
+  const Reader reader{scene_path, fs::absolute(fs::path(scene_path)).parent_path()};
+  return read_cage_pose(reader, track, scene);
 }
 
 SceneAnimation parse_scene_animation(const nlohmann::json& doc, const Scene& scene, const std::string& scene_path) {

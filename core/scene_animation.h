@@ -93,6 +93,9 @@ struct SceneAnimation {
 // Parses doc["animation"] for `scene` (loaded from `scene_path`); throws cw::Error(scene_path,
 // "<json location>: problem"), or "no \"animation\" section" when there is none.
 SceneAnimation parse_scene_animation(const nlohmann::json& doc, const Scene& scene, const std::string& scene_path);
+// The "cage_pose" track alone (keys of #cage vertices x 3: "rest", "scene", a pose file or inline
+// points), as the editor's timeline (core/scene) reads it; errors name the scene file.
+KeyframeTrack parse_cage_pose_track(const nlohmann::json& track, const Scene& scene, const std::string& scene_path);
 // Reads the scene file's JSON and parses its animation section.
 SceneAnimation load_scene_animation(const std::string& scene_path, const Scene& scene);
 
