@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "core/mesh.h"
 
 namespace cw {
@@ -289,10 +290,13 @@ LatticeBinding bind_lattice(const Eigen::MatrixXd& V, const Lattice& lattice, co
   const int stride = b.span[0] + b.span[1] + b.span[2];
   b.first.assign(static_cast<size_t>(nv) * 3, -1);
   // Bernstein: basis-major (an uninitialised Eigen matrix, so the threads below do the first touch).
-  if (dense)
+  if (dense) {
     b.basis_by_function.resize(nv, stride);
-  else
+    advise_huge_pages(b.basis_by_function.data(),
+                      static_cast<std::size_t>(b.basis_by_function.size()) * sizeof(double));
+  } else {
     b.basis.assign(static_cast<size_t>(nv) * stride, 0.0);
+  }
   const double tol = 1e-12;
   std::vector<char> is_out(static_cast<size_t>(nv), 0);
   parallel_rows(nv, options.threads, [&](Eigen::Index begin, Eigen::Index end) {
@@ -336,12 +340,15 @@ LatticeBinding bind_lattice(const Eigen::MatrixXd& V, const Lattice& lattice, co
 
   const std::array<int, 3>& d = lattice.dims;
   if (dense) {
-    // Bernstein rows are full: each W column is a product of three per-axis basis columns.
-    Eigen::MatrixXd W(nv, np + 4);
-    parallel_rows(nv, options.threads, [&](Eigen::Index begin, Eigen::Index end) {
-      fill_bernstein_columns(b.basis_by_function.data(), nv, d, V, is_out, begin, end, W.data());
-    });
-    b.W = WeightMatrix::from_dense(std::move(W));
+    // Bernstein rows are full: each W column is a product of three per-axis basis columns. W is
+    // written in row blocks together with its float copy (one pass over ~150 MB for 100k vertices).
+    const double* B = b.basis_by_function.data();
+    b.W = WeightMatrix::from_dense_rows(
+        nv, np + 4,
+        [B, nv, &d, &V, &is_out](Eigen::Index begin, Eigen::Index end, double* W) {
+          fill_bernstein_columns(B, nv, d, V, is_out, begin, end, W);
+        },
+        options.threads);
     return b;
   }
   // Sparse: build the compressed row storage directly (row sizes are known).

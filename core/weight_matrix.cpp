@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 
 // SIMD helpers pass 32-byte vectors between always-inlined functions (see mean_value_coordinates.cpp).
 #pragma GCC diagnostic ignored "-Wpsabi"
@@ -20,11 +21,12 @@ int hardware_threads() {
   return hw ? static_cast<int>(hw) : 1;
 }
 
-// Runs fn(begin, end) over [0, n) split evenly over the hardware threads when the work is big enough
-// to amortise starting them (a thread start costs ~20 us; 1e5 multiply-adds cost about as much).
+// Runs fn(begin, end) over [0, n) split evenly over `max_threads` threads (0 = the hardware threads)
+// when the work is big enough to amortise starting them (a thread start costs ~20 us; 1e5
+// multiply-adds cost about as much).
 template <class Fn>
-void split_rows(Eigen::Index n, double work, Fn&& fn) {
-  int threads = work > 2e5 ? hardware_threads() : 1;
+void split_rows(Eigen::Index n, double work, Fn&& fn, int max_threads = 0) {
+  int threads = work > 2e5 ? (max_threads > 0 ? max_threads : hardware_threads()) : 1;
   threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
   if (threads <= 1) {
     fn(Eigen::Index(0), n);
@@ -119,6 +121,13 @@ __attribute__((target("avx2,fma"))) void dense_apply_float_avx2(const float* W, 
 
 std::atomic<bool> g_baseline_only{false};
 
+// Rows per block of the float copy and row sums: the block's doubles (~1 MiB at most) are still in
+// L2 when the row sums read them again. Multiples of 64 rows keep block starts aligned.
+Eigen::Index copy_block_rows(Eigen::Index cols) {
+  const Eigen::Index fit = (Eigen::Index(1) << 20) / (8 * std::max<Eigen::Index>(cols, 1)) / 64 * 64;
+  return std::clamp<Eigen::Index>(fit, 64, 512);
+}
+
 void check_controls(const WeightMatrix& W, const Eigen::MatrixXd& C) {
   if (C.rows() != W.cols())
     throw Error("control matrix has " + std::to_string(C.rows()) + " rows but the weight matrix has " +
@@ -133,20 +142,60 @@ bool simd_avx2_enabled() {
 }
 void set_simd_baseline_only(bool baseline_only) { g_baseline_only = baseline_only; }
 
+void WeightMatrix::allocate_dense_copies() {
+  // Uninitialised: the threads of copy_dense_rows do the first touch, on huge pages where possible
+  // (a 100k x 129 float copy is ~13k page faults in 4 KiB pages).
+  Df_.resize(D_.size());
+  advise_huge_pages(Df_.data(), static_cast<std::size_t>(Df_.size()) * sizeof(float));
+  row_sums_.resize(D_.rows());
+}
+
+void WeightMatrix::copy_dense_rows(Eigen::Index b, Eigen::Index e) {
+  const Eigen::Index rows = D_.rows(), cols = D_.cols(), block = copy_block_rows(cols);
+  for (Eigen::Index b0 = b; b0 < e; b0 += block) {
+    const Eigen::Index len = std::min(block, e - b0);
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      const double* src = D_.data() + j * rows + b0;
+      float* dst = Df_.data() + j * rows + b0;
+      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(src[i]);
+    }
+    row_sums_.segment(b0, len) = D_.middleRows(b0, len).rowwise().sum();
+  }
+}
+
 WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
   WeightMatrix m;
   m.sparse_ = false;
   m.D_ = std::move(W);
-  // Float copy and row sums over row blocks in parallel: for a 100k x 129 matrix this pass is as
-  // costly as many binds themselves, mostly first-touch page faults on the fresh float buffer.
-  const Eigen::Index rows = m.D_.rows(), cols = m.D_.cols();
-  m.Df_.resize(m.D_.size());
-  m.row_sums_.resize(rows);
-  split_rows(rows, static_cast<double>(m.D_.size()), [&m, rows, cols](Eigen::Index b, Eigen::Index e) {
-    for (Eigen::Index j = 0; j < cols; ++j)
-      for (Eigen::Index i = b; i < e; ++i) m.Df_[j * rows + i] = static_cast<float>(m.D_(i, j));
-    m.row_sums_.segment(b, e - b) = m.D_.middleRows(b, e - b).rowwise().sum();
-  });
+  // Float copy and row sums over row blocks in parallel, one read of W: for a 100k x 129 matrix this
+  // pass is as costly as many binds themselves, mostly first-touch page faults on the float copy.
+  m.allocate_dense_copies();
+  split_rows(m.D_.rows(), static_cast<double>(m.D_.size()),
+             [&m](Eigen::Index b, Eigen::Index e) { m.copy_dense_rows(b, e); });
+  return m;
+}
+
+WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols, const DenseRowFill& fill,
+                                           int threads) {
+  if (rows < 0 || cols < 0)
+    throw Error("weight matrix: negative size " + std::to_string(rows) + " x " + std::to_string(cols));
+  if (!fill) throw Error("weight matrix: no fill function for the dense rows");
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.D_.resize(rows, cols);  // uninitialised; fill does the first touch
+  advise_huge_pages(m.D_.data(), static_cast<std::size_t>(m.D_.size()) * sizeof(double));
+  m.allocate_dense_copies();
+  const Eigen::Index block = copy_block_rows(cols);
+  split_rows(
+      rows, static_cast<double>(m.D_.size()),
+      [&m, &fill, block](Eigen::Index b, Eigen::Index e) {
+        for (Eigen::Index b0 = b; b0 < e; b0 += block) {
+          const Eigen::Index e0 = std::min(e, b0 + block);
+          fill(b0, e0, m.D_.data());
+          m.copy_dense_rows(b0, e0);
+        }
+      },
+      threads);
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 #include <cstddef>
+#include <functional>
 #include <vector>
 
 namespace cw {
@@ -16,6 +17,14 @@ class WeightMatrix {
  public:
   WeightMatrix() = default;
   static WeightMatrix from_dense(Eigen::MatrixXd W);
+  // Dense W written by the caller in row blocks: fill(begin, end, W) writes rows [begin, end) of every
+  // column of the column-major rows x cols W (leading dimension `rows`). Blocks run on `threads`
+  // threads (0 = all hardware threads) and each block's float copy and row sums are taken while it is
+  // still in cache, so W is written once and never re-read. fill must not throw. Same matrix as
+  // from_dense of the filled W, bit for bit.
+  using DenseRowFill = std::function<void(Eigen::Index begin, Eigen::Index end, double* W)>;
+  static WeightMatrix from_dense_rows(Eigen::Index rows, Eigen::Index cols, const DenseRowFill& fill,
+                                      int threads = 0);
   static WeightMatrix from_sparse(SparseRowMatrix W);
 
   Eigen::Index rows() const { return sparse_ ? S_.rows() : D_.rows(); }
@@ -49,6 +58,9 @@ class WeightMatrix {
   SparseRowMatrix S_;
   Eigen::VectorXf Df_;            // column-major float copy of D_ (dense only; uninitialised on resize)
   Eigen::VectorXd row_sums_;      // D_ row sums (dense only), for the centroid shift in apply
+
+  void allocate_dense_copies();                         // Df_, row_sums_ for D_'s shape
+  void copy_dense_rows(Eigen::Index b, Eigen::Index e);  // Df_ and row_sums_ of D_ rows [b, e)
 };
 
 // Deformation error of a top-K matrix against the dense one for controls C: per-vertex distance

@@ -232,6 +232,11 @@ TEST(FfdLattice, BernsteinBindAndDeformMatchReferenceFormula) {
   const LatticeBinding b1 = bind_lattice(V, L, one_thread);
   EXPECT_EQ((b1.W.dense() - W).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ((b1.deform(P) - b.deform(P)).cwiseAbs().maxCoeff(), 0.0);
+  // W, its float copy and row sums are written in one pass: apply() (float copy + row sums) matches
+  // the generic from_dense of the same doubles bit for bit.
+  const Eigen::MatrixXd C = b.controls(P);
+  EXPECT_EQ((b.W.apply(C) - WeightMatrix::from_dense(W).apply(C)).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((b1.W.apply(C) - b.W.apply(C)).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(FfdLattice, PlacedRotatedLatticeAndOutsidePointsStayPut) {

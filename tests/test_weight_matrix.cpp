@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <mutex>
 #include <random>
+#include <vector>
 
 #include "core/error.h"
+#include "core/huge_pages.h"
 #include "core/weight_matrix.h"
+#include "test_util.h"
 
 namespace {
 
@@ -185,6 +189,73 @@ TEST(WeightMatrix, LargeApplyIsMultithreadedAndExact) {
   MatrixXd out(1, 1);
   W.apply(C, out);  // resizes
   EXPECT_LE((out - Wd * C).cwiseAbs().maxCoeff(), 2e-6 * extent(C));
+}
+
+// from_dense_rows hands out row blocks that cover every row exactly once, on one thread or several,
+// and gives the matrix from_dense gives for the same weights: same doubles, and (through apply, which
+// runs on the float copy and the row sums) the same float copy and row sums, bit for bit.
+TEST(WeightMatrix, DenseRowFillMatchesFromDense) {
+  // odd row counts (SIMD and block tails), threaded sizes (> 2e5 entries), a wide matrix (smaller blocks)
+  for (auto [rows, cols] : {std::pair{1, 1}, {7, 5}, {3001, 129}, {5003, 124}, {1001, 1000}}) {
+    const MatrixXd Wd = random_weights(rows, cols, rows + 3 * cols);
+    const cw::WeightMatrix reference = cw::WeightMatrix::from_dense(Wd);
+    const MatrixXd C = random_controls(cols, 17, 10.0);
+    const MatrixXd expected = reference.apply(C);
+    for (int threads : {0, 1, 2}) {
+      std::mutex mutex;
+      std::vector<int> written(static_cast<size_t>(rows), 0);
+      const cw::WeightMatrix W = cw::WeightMatrix::from_dense_rows(
+          rows, cols,
+          [&](Eigen::Index begin, Eigen::Index end, double* out) {
+            for (Eigen::Index j = 0; j < cols; ++j)
+              for (Eigen::Index i = begin; i < end; ++i) out[j * rows + i] = Wd(i, j);
+            std::lock_guard<std::mutex> lock(mutex);
+            for (Eigen::Index i = begin; i < end; ++i) ++written[static_cast<size_t>(i)];
+          },
+          threads);
+      const std::string what =
+          std::to_string(rows) + "x" + std::to_string(cols) + " threads " + std::to_string(threads);
+      EXPECT_EQ(std::count(written.begin(), written.end(), 1), rows) << what;
+      ASSERT_FALSE(W.is_sparse());
+      ASSERT_EQ(W.rows(), rows);
+      ASSERT_EQ(W.cols(), cols);
+      EXPECT_EQ((W.dense() - Wd).cwiseAbs().maxCoeff(), 0.0) << what;
+      EXPECT_EQ((W.apply(C) - expected).cwiseAbs().maxCoeff(), 0.0) << what;
+      EXPECT_EQ(W.memory_bytes(), reference.memory_bytes()) << what;
+    }
+  }
+}
+
+TEST(WeightMatrix, DenseRowFillEdgeCasesAndBadInput) {
+  int calls = 0;
+  const cw::WeightMatrix none =
+      cw::WeightMatrix::from_dense_rows(0, 4, [&](Eigen::Index, Eigen::Index, double*) { ++calls; });
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(none.cols(), 4);
+  EXPECT_EQ(none.apply(MatrixXd::Zero(4, 3)).rows(), 0);
+  EXPECT_EQ(calls, 0);
+  const auto fill = [](Eigen::Index, Eigen::Index, double*) {};
+  EXPECT_EQ(cw_test::error_of([&] { cw::WeightMatrix::from_dense_rows(-1, 3, fill); }),
+            "weight matrix: negative size -1 x 3");
+  EXPECT_EQ(cw_test::error_of([] { cw::WeightMatrix::from_dense_rows(3, 3, nullptr); }),
+            "weight matrix: no fill function for the dense rows");
+}
+
+// Huge-page advice is only given for buffers of at least two huge pages and never changes contents.
+TEST(HugePages, AdviceOnlyForBigBuffersAndKeepsData) {
+  std::vector<double> small(1000, 1.5);
+  EXPECT_FALSE(cw::advise_huge_pages(small.data(), small.size() * sizeof(double)));
+  EXPECT_FALSE(cw::advise_huge_pages(nullptr, size_t(64) << 20));
+  std::vector<double> big(size_t(1) << 20, 2.5);  // 8 MiB, already written
+  const bool advised = cw::advise_huge_pages(big.data(), big.size() * sizeof(double));
+#if defined(__linux__)
+  if (std::filesystem::exists("/sys/kernel/mm/transparent_hugepage/enabled")) {
+    EXPECT_TRUE(advised);
+  }
+#endif
+  (void)advised;
+  EXPECT_EQ(std::count(big.begin(), big.end(), 2.5), static_cast<long>(big.size()));
+  EXPECT_EQ(std::count(small.begin(), small.end(), 1.5), 1000);
 }
 
 }  // namespace

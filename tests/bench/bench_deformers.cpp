@@ -86,6 +86,20 @@ void BM_BernsteinLattice555_Bind(benchmark::State& state) {
 }
 BENCHMARK(BM_BernsteinLattice555_Bind)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
+// The step every dense cage bind (MVC, GC, HC) ends with: WeightMatrix::from_dense of a 100k x 129 W
+// (float copy and row sums for apply; freeing it is timed too, as in the binds above).
+void BM_WeightMatrixFromDense100k(benchmark::State& state) {
+  static const Eigen::MatrixXd W = Eigen::MatrixXd::Random(mesh100k().V.rows(), 129);
+  for (auto _ : state) {
+    state.PauseTiming();
+    Eigen::MatrixXd copy = W;
+    state.ResumeTiming();
+    const WeightMatrix m = WeightMatrix::from_dense(std::move(copy));
+    benchmark::DoNotOptimize(m.rows());
+  }
+}
+BENCHMARK(BM_WeightMatrixFromDense100k)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
 void BM_BernsteinLattice555_DeformFactored(benchmark::State& state) {
   const GridMesh& m = mesh100k();
   const Lattice L = fit_lattice(m.V, {5, 5, 5}, LatticeInterpolation::Bernstein);
