@@ -344,6 +344,7 @@ void Editor::sync_renderer() {
     shown_mesh_ = scene_.mesh;
     shown_binding_.reset();
     shown_skin_.reset();
+    shown_lattice_.reset();
     shown_heatmap_column_ = -2;
     shown_selection_ = {-1};  // set_mesh clears the renderer's selection: resend it
     positions_dirty_ = true;
@@ -376,6 +377,7 @@ void Editor::sync_renderer() {
     renderer_.set_mesh(*scene_.mesh);
     shown_binding_.reset();
     shown_skin_.reset();
+    shown_lattice_.reset();
     shown_stack_ = false;
     shown_heatmap_column_ = -2;
     shown_selection_ = {-1};
@@ -391,7 +393,7 @@ void Editor::sync_renderer() {
   if (use_stack != shown_stack_) {
     shown_stack_ = use_stack;
     positions_dirty_ = true;
-    if (!use_stack) shown_binding_.reset(), shown_skin_.reset();  // back from CPU positions to GPU skinning
+    if (!use_stack) shown_binding_.reset(), shown_skin_.reset(), shown_lattice_.reset();  // back to the cage's or skin's W
   }
   const bool usable = scene_.binding_usable();
   const bool skinned = skin_active();
@@ -404,10 +406,25 @@ void Editor::sync_renderer() {
   if (use_stack) {
     if (positions_dirty_) {
       try {
-        renderer_.set_deformed_positions(current_positions());
+        // A stack ending in a lattice keeps that lattice's W on the GPU: dragging its points uploads
+        // only the controls. Any other stack is drawn from CPU positions (W = identity).
+        const Eigen::MatrixXd input = skin_active() ? skinned_positions(skin_) : scene_.deformed_vertices();
+        const auto tail = scene_.stack->linear_tail(input, scene_.mesh->F);
+        if (tail) {
+          if (shown_lattice_ != tail->binding) {
+            renderer_.set_weights(tail->binding->W);
+            shown_lattice_ = tail->binding;
+            shown_heatmap_column_ = -2;
+          }
+          renderer_.set_controls(tail->controls);
+        } else {
+          renderer_.set_deformed_positions(current_positions());
+          shown_lattice_.reset();
+        }
       } catch (const Error& e) {
         show_error(e.what());
         apply_stack_ = false;
+        shown_lattice_.reset();
       }
       shown_binding_.reset();
       shown_skin_.reset();
@@ -458,6 +475,15 @@ void Editor::sync_renderer() {
   // Heatmap: the first selected handle's weights, or the selected bone's (W column 4b+3 = w_ib * 1).
   int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
   if (skinned) column = (show_heatmap_ && !use_stack && joint_ >= 0 && joint_ < skin_.bones()) ? 4 * joint_ + 3 : -1;
+  if (shown_lattice_ && use_stack) {  // the selected point's weights when it belongs to the tail lattice
+    int tail = -1;
+    for (int i = 0; i < scene_.stack->size(); ++i)
+      if (scene_.stack->enabled(i)) tail = i;
+    column = (show_heatmap_ && tool_ == Tool::Lattice && lattice_entry_ == tail && lattice_point_ >= 0 &&
+              lattice_point_ < shown_lattice_->lattice.num_points())
+                 ? lattice_point_
+                 : -1;
+  }
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
     renderer_.set_heatmap_column(column);
     shown_heatmap_column_ = column;

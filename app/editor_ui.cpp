@@ -441,7 +441,9 @@ void Editor::draw_heatmap_legend() {
   ImGui::SetNextWindowBgAlpha(0.80f);
   ImGui::Begin("##legend", nullptr, ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoInputs |
                                         ImGuiWindowFlags_NoSavedSettings | ImGuiWindowFlags_NoFocusOnAppearing);
-  if (skin_active() && shown_heatmap_column_ % 4 == 3 && shown_heatmap_column_ / 4 < skin_.bones())
+  if (shown_lattice_ && shown_stack_)
+    ImGui::Text("Weights of lattice point %d", shown_heatmap_column_);
+  else if (skin_active() && shown_heatmap_column_ % 4 == 3 && shown_heatmap_column_ / 4 < skin_.bones())
     ImGui::Text("Weights of %s", skin_.binding->skeleton.joints[size_t(shown_heatmap_column_ / 4)].name.c_str());
   else
     ImGui::Text("Weights of handle %d", shown_heatmap_column_);

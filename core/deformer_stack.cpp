@@ -413,12 +413,13 @@ std::string rest_key(const Entry& e, std::initializer_list<const char*> pose_fie
   return e.type + ":" + j.dump();
 }
 
+// with_matrix: also W (for the GPU path); apply evaluates the factored form and needs no W.
 std::shared_ptr<const LatticeBinding> cached_lattice_binding(const Entry& e, const Eigen::MatrixXd& X,
-                                                             const Lattice& L) {
-  return binding_cache().get<LatticeBinding>(rest_key(e, {"points"}), X, [&] {
-    LatticeBindOptions no_matrix;  // the stack evaluates the factored form
-    no_matrix.build_weight_matrix = false;
-    return bind_lattice(X, L, no_matrix);
+                                                             const Lattice& L, bool with_matrix = false) {
+  return binding_cache().get<LatticeBinding>(rest_key(e, {"points"}) + (with_matrix ? ":W" : ""), X, [&] {
+    LatticeBindOptions options;
+    options.build_weight_matrix = with_matrix;
+    return bind_lattice(X, L, options);
   });
 }
 
@@ -553,6 +554,37 @@ Eigen::MatrixXd DeformerStack::apply(const Eigen::MatrixXd& V, const Polygons& F
       throw Error(impl->path, label("deformer", i, impl->entries[i]->source) + ": produced NaN or infinite positions");
   }
   return X;
+}
+
+std::optional<DeformerStack::LinearTail> DeformerStack::linear_tail(const Eigen::MatrixXd& V, const Polygons& F) const {
+  if (!impl) return std::nullopt;
+  int last = -1;
+  for (int i = 0; i < static_cast<int>(impl->entries.size()); ++i)
+    if (impl->enabled[static_cast<size_t>(i)]) last = i;
+  if (last < 0) return std::nullopt;
+  const Entry& tail = *impl->entries[static_cast<size_t>(last)];
+  const auto* spec = std::get_if<LatticeSpec>(&tail.params);
+  if (!spec || !tail.children.empty()) return std::nullopt;
+  LinearTail out;
+  out.input = V;
+  for (int i = 0; i < last; ++i) {
+    if (!impl->enabled[static_cast<size_t>(i)]) continue;
+    try {
+      out.input = apply_entry(*impl->entries[static_cast<size_t>(i)], out.input, F, nullptr);
+    } catch (const Error& e) {
+      throw Error(impl->path, label("deformer", static_cast<size_t>(i), impl->entries[static_cast<size_t>(i)]->source) +
+                                  ": " + e.what());
+    }
+  }
+  if (!out.input.allFinite()) throw Error(impl->path, "the deformers before the last lattice produced NaN or infinite positions");
+  const Lattice L = spec->fit_mesh ? fit_lattice(out.input, spec->dims, spec->interpolation, spec->margin) : spec->box;
+  try {
+    out.binding = cached_lattice_binding(tail, out.input, L, true);
+  } catch (const Error& e) {
+    throw Error(impl->path, label("deformer", static_cast<size_t>(last), tail.source) + ": " + e.what());
+  }
+  out.controls = out.binding->controls(spec->has_points ? spec->points : L.rest_points());
+  return out;
 }
 
 int DeformerStack::size() const { return impl ? static_cast<int>(impl->entries.size()) : 0; }

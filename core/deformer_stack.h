@@ -9,8 +9,10 @@
 // Each deformer binds to the positions it receives (the output of the entries before it).
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 
+#include "core/ffd_lattice.h"
 #include "core/mesh.h"
 
 namespace cw {
@@ -28,6 +30,18 @@ class DeformerStack {
   // stack file and the deformer.
   Eigen::MatrixXd apply(const Mesh& mesh) const;
   Eigen::MatrixXd apply(const Eigen::MatrixXd& V, const Polygons& F) const;
+
+  // The stack as "CPU part, then one linear map" when its last enabled entry is a lattice without
+  // children: `input` = the positions that lattice receives (the entries before it applied to V),
+  // `binding` its binding with W, `controls` = binding->controls(points). apply(V, F) equals
+  // binding->W * controls, so a renderer can keep W on the GPU and upload only the controls while the
+  // lattice points move (bindings are memoised like apply's). nullopt for any other last entry.
+  struct LinearTail {
+    Eigen::MatrixXd input;
+    std::shared_ptr<const LatticeBinding> binding;
+    Eigen::MatrixXd controls;
+  };
+  std::optional<LinearTail> linear_tail(const Eigen::MatrixXd& V, const Polygons& F) const;
 
   // Editing (copy-on-write: copies of a stack never see each other's edits).
   int size() const;

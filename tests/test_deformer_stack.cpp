@@ -327,3 +327,44 @@ TEST(DeformerStack, ReusedBindingsFollowEveryChangeTheyDependOn) {
       EXPECT_LT((lattice(x0, px).apply(m) - bind_lattice(m.V, L).deform(P)).cwiseAbs().maxCoeff(), 1e-12) << x0 << " " << px;
     }
 }
+
+// A stack ending in a lattice is "CPU part, then W * controls": the tail's W times its controls
+// equals apply(), for Bernstein (dense W) and trilinear (sparse W), and only a lattice tail qualifies.
+TEST(DeformerStack, LatticeTailIsTheWeightMatrixPathOfApply) {
+  const Mesh m = bar();
+  for (const char* interpolation : {"bernstein", "trilinear"}) {
+    const std::string lattice = std::string(R"({"type": "lattice", "dims": [3,2,4], "interpolation": ")") + interpolation +
+                                R"(", "fit": "box", "origin": [-1,-1,-0.5], "size": [2,2,5]})";
+    DeformerStack s = DeformerStack::parse(R"({"deformers": [{"type": "twist", "k": 0.3}, )" + lattice + "]}", "s.json");
+    // Pose the lattice: move every point by a smooth field (re-parse with points, as the editor does).
+    const std::optional<DeformerStack::LinearTail> rest_tail = s.linear_tail(m.V, m.F);
+    ASSERT_TRUE(rest_tail.has_value()) << interpolation;
+    Eigen::MatrixXd P = rest_tail->binding->lattice.rest_points();
+    for (Eigen::Index i = 0; i < P.rows(); ++i) P(i, 0) += 0.2 * std::sin(P(i, 2)) + 0.05 * P(i, 1);
+    std::string pts;
+    for (Eigen::Index i = 0; i < P.rows(); ++i)
+      pts += std::string(i ? "," : "") + "[" + std::to_string(P(i, 0)) + "," + std::to_string(P(i, 1)) + "," +
+             std::to_string(P(i, 2)) + "]";
+    const std::string posed = lattice.substr(0, lattice.size() - 1) + R"(, "points": [)" + pts + "]}";
+    s = DeformerStack::parse(R"({"deformers": [{"type": "twist", "k": 0.3}, )" + posed + "]}", "s.json");
+    const auto tail = s.linear_tail(m.V, m.F);
+    ASSERT_TRUE(tail.has_value());
+    EXPECT_EQ(tail->binding->W.is_sparse(), std::string(interpolation) == "trilinear");
+    EXPECT_EQ(tail->binding->W.cols(), tail->controls.rows());
+    const Eigen::MatrixXd applied = s.apply(m);
+    EXPECT_LT((tail->binding->W.apply_exact(tail->controls) - applied).cwiseAbs().maxCoeff(), 1e-12) << interpolation;
+    // The tail's input is the twist's output, and the posed lattice moves the mesh away from it.
+    TwistParams t;
+    t.k = 0.3;
+    EXPECT_LT((tail->input - twist(m.V, t)).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_GT((applied - tail->input).cwiseAbs().maxCoeff(), 0.05);
+  }
+  // A lattice that is not last, or a disabled last lattice, is not a tail.
+  DeformerStack s = DeformerStack::parse(
+      R"({"deformers": [{"type": "lattice", "dims": [2,2,2]}, {"type": "twist", "k": 0.3}]})", "s.json");
+  EXPECT_FALSE(s.linear_tail(m.V, m.F).has_value());
+  s.move(1, 0);
+  EXPECT_TRUE(s.linear_tail(m.V, m.F).has_value());
+  s.set_enabled(1, false);
+  EXPECT_FALSE(s.linear_tail(m.V, m.F).has_value());
+}

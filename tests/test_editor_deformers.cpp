@@ -272,7 +272,9 @@ TEST_F(EditorDeformers, ScriptedTwistPullLatticeAndUndoExportWhatTheFormulasSay)
     << "add-deformer lattice dims=3,3,3 interpolation=trilinear\n"
     << "move-lattice-point 26 0.2 0.1 0\n"
     << "export " << lattice.string() << "\n"
-    << "undo\nundo\nundo\n"  // the lattice drag, the lattice, the pull
+    << "wait 1\ncheck-gpu\n"  // the lattice tail's W on the GPU (sparse) = the CPU stack
+    << "set-param 2 interpolation bernstein\nwait 1\ncheck-gpu\n"  // dense W
+    << "undo\nundo\nundo\nundo\n"  // the interpolation, the lattice drag, the lattice, the pull
     << "export " << undone.string() << "\n"
     << "save-scene " << saved.string() << "\n"
     << "quit\n";
