@@ -19,11 +19,19 @@ namespace cw {
 
 // P: #P x 3 points; CV: #C x 3 cage vertices; CT: #T x 3 outward triangles.
 // Returns #P x (#C + #T): columns [0,#C) = phi, [#C, #C+#T) = psi. outside_count: points outside.
+// Evaluated in double precision, SIMD over cage vertices / edges / faces (SSE2, or AVX2+FMA when
+// simd_avx2_enabled()), with polynomial atan2 and log within a few ulps of libm's.
 // threads: 0 = all hardware threads. progress: called from the calling thread with values in [0,1];
 // returning false throws cw::Error("cancelled").
 Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
                                      int* outside_count = nullptr, bool extend_exterior = true, int threads = 0,
                                      const std::function<bool(double)>& progress = {});
+
+// The same closed forms evaluated plainly: scalar double precision with libm's atan2 and log, one thread.
+// Slow; kept as the reference the fast path (double SIMD, polynomial atan2 / log) is tested against.
+Eigen::MatrixXd green_coordinates_3d_reference(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV,
+                                               const Eigen::MatrixXi& CT, int* outside_count = nullptr,
+                                               bool extend_exterior = true);
 
 // P: #P x 2 (or x 3, z ignored); edges are (loop[j], loop[j+1]) of the counter-clockwise cage.
 // Returns #P x (#cage.P + #loop): [phi | psi].

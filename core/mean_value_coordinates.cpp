@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/mesh.h"
+#include "core/simd_lanes.h"
 #include "core/weight_matrix.h"  // simd_avx2_enabled
 
 // The SIMD kernels below pass 32-byte vectors between always-inlined helpers; GCC warns about the ABI
@@ -23,6 +24,9 @@
 
 namespace cw {
 namespace {
+
+using simd::load;
+using simd::store;
 
 // Tolerances, relative to the cage's bounding-box diagonal.
 constexpr double kVertexEps = 1e-10;       // closer than this to a cage vertex: its indicator
@@ -303,16 +307,6 @@ __attribute__((target("avx2,fma"))) double vertex_directions_avx2(const CageLayo
   return std::min(std::min(m[0], m[1]), std::min(m[2], m[3]));
 }
 
-template <class F>
-__attribute__((always_inline)) inline F load(const float* p) {
-  F v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-template <class F>
-__attribute__((always_inline)) inline void store(float* p, const F& v) {
-  std::memcpy(p, &v, sizeof v);
-}
 
 // Reciprocal and reciprocal square root: the hardware estimates (12 bits) plus one Newton step
 // (~23 bits, i.e. float rounding) -- several times cheaper than a division or sqrt. These builtins are

@@ -9,6 +9,7 @@
 #include <immintrin.h>  // declares the SSE/AVX builtins used by the kernel
 
 #include "core/error.h"
+#include "core/simd_lanes.h"
 #include "core/weight_matrix.h"  // simd_avx2_enabled
 
 // The SIMD kernel passes 32-byte vectors between always-inlined helpers (see mean_value_coordinates.cpp).
@@ -16,6 +17,8 @@
 
 namespace cw {
 namespace {
+
+using simd::sqrt_lanes;
 
 constexpr double kPi = 3.14159265358979323846;
 
@@ -32,13 +35,6 @@ struct DoubleLanes {
   typedef long long I __attribute__((vector_size(8 * L)));
 };
 
-template <class F>
-__attribute__((always_inline)) inline F vsqrt(const F& x) {
-  if constexpr (sizeof(F) == 32)
-    return __builtin_ia32_sqrtpd256(x);
-  else
-    return __builtin_ia32_sqrtpd(x);
-}
 
 // atan2(y, x) for y >= 0 in [0, pi]: octant reduction to |t| <= tan(pi/8) and a degree-17 odd
 // polynomial fitted on that range (max error 2.5e-16).
@@ -83,9 +79,9 @@ __attribute__((always_inline)) inline double solid_angle_sum(const Corners& k, d
     const F ax = load_lanes<F>(k, 0, t) - px, ay = load_lanes<F>(k, 1, t) - py, az = load_lanes<F>(k, 2, t) - pz;
     const F bx = load_lanes<F>(k, 3, t) - px, by = load_lanes<F>(k, 4, t) - py, bz = load_lanes<F>(k, 5, t) - pz;
     const F cx = load_lanes<F>(k, 6, t) - px, cy = load_lanes<F>(k, 7, t) - py, cz = load_lanes<F>(k, 8, t) - pz;
-    const F la = vsqrt(ax * ax + ay * ay + az * az);
-    const F lb = vsqrt(bx * bx + by * by + bz * bz);
-    const F lc = vsqrt(cx * cx + cy * cy + cz * cz);
+    const F la = sqrt_lanes(ax * ax + ay * ay + az * az);
+    const F lb = sqrt_lanes(bx * bx + by * by + bz * bz);
+    const F lc = sqrt_lanes(cx * cx + cy * cy + cz * cz);
     const F det = ax * (by * cz - bz * cy) - ay * (bx * cz - bz * cx) + az * (bx * cy - by * cx);
     const F denom = la * lb * lc + (ax * bx + ay * by + az * bz) * lc + (bx * cx + by * cy + bz * cz) * la +
                     (cx * ax + cy * ay + cz * az) * lb;

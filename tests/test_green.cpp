@@ -1,22 +1,27 @@
 // Green coordinates (Lipman, Levin, Cohen-Or 2008): closed forms against quadrature of the defining
 // integrals, reproduction of the identity, shape preservation under similarities (2D and 3D, convex and
-// non-convex cages), exterior extension, top-K on the vertex columns only, bad input.
+// non-convex cages), exterior extension, top-K on the vertex columns only, bad input, and the SIMD
+// kernel (SSE2 and AVX2) against the plain scalar reference, inside and within 1e-4 of the surface.
 #include <gtest/gtest.h>
 
 #include "tests/test_meshes.h"
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <random>
 
+#include "core/barycentric_coordinates.h"
 #include "core/cage_2d.h"
 #include "core/cage_binding.h"
 #include "core/error.h"
 #include "core/green_coordinates.h"
+#include "core/weight_matrix.h"  // set_simd_baseline_only
 
 using namespace cw;
 using cw_test::cube_cage;
 using cw_test::l_prism_cage;
+using cw_test::uv_sphere;
 
 namespace {
 
@@ -277,4 +282,107 @@ TEST(Green3D, ProgressReachesOneAndCancellationThrows) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("cancelled"), std::string::npos);
   }
+}
+
+namespace {
+
+// `count` random points inside `cage` (rejection sampling in the bounding box: the reference's sum of
+// phi, the winding number, above 3/4) plus 3 x `count` points within 1e-4 of its surface on both sides:
+// above random points of random faces, next to random edge points and next to vertices, at distances
+// 1e-8 .. 1e-4 of the bounding-box diagonal.
+Eigen::MatrixXd interior_and_near_surface_points(const Mesh& cage, const Eigen::MatrixXi& T, int count,
+                                                 std::mt19937& rng) {
+  std::uniform_real_distribution<double> U(0, 1);
+  const Eigen::RowVector3d lo = cage.V.colwise().minCoeff(), hi = cage.V.colwise().maxCoeff();
+  const double diag = (hi - lo).norm();
+  auto distance = [&] { return diag * std::pow(10.0, -8 + 4 * U(rng)); };  // 1e-8 .. 1e-4 of diag
+  auto sign = [&] { return U(rng) < 0.5 ? -1.0 : 1.0; };
+  std::vector<Eigen::RowVector3d> points;
+  while (static_cast<int>(points.size()) < count) {
+    const Eigen::RowVector3d p = lo.array() + (hi - lo).array() * Eigen::RowVector3d(U(rng), U(rng), U(rng)).array();
+    const Eigen::MatrixXd W = green_coordinates_3d_reference(p, cage.V, T, nullptr, false);
+    if (W.row(0).head(cage.V.rows()).sum() > 0.75) points.push_back(p);  // winding number 1 (inside)
+  }
+  for (int i = 0; i < count; ++i) {
+    const Eigen::Index t = static_cast<Eigen::Index>(U(rng) * T.rows()) % T.rows();
+    const Eigen::RowVector3d a = cage.V.row(T(t, 0)), b = cage.V.row(T(t, 1)), c = cage.V.row(T(t, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).normalized();
+    double u = U(rng), v = U(rng);
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    points.push_back(a + u * (b - a) + v * (c - a) + sign() * distance() * n);  // above / below a face
+    const Eigen::RowVector3d off = Eigen::RowVector3d(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5).normalized();
+    points.push_back(a + U(rng) * (b - a) + distance() * off);  // next to an edge
+    points.push_back(a + distance() * off);                     // next to a vertex
+  }
+  Eigen::MatrixXd P(static_cast<Eigen::Index>(points.size()), 3);
+  for (size_t i = 0; i < points.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = points[i];
+  return P;
+}
+
+struct SimdBaseline {  // forces the SSE2 kernels for its lifetime
+  explicit SimdBaseline(bool on) { set_simd_baseline_only(on); }
+  ~SimdBaseline() { set_simd_baseline_only(false); }
+};
+
+}  // namespace
+
+TEST(Green3D, FastKernelMatchesScalarReferenceInsideAndNearTheSurface) {
+  // The fast kernel (double SIMD, polynomial atan2 / log) evaluates the reference's closed forms, so they
+  // agree to rounding as amplified by the conditioning of the coordinates: near the surface they vary on
+  // the scale of the distance `dist` to it (the solid angle jumps across an edge), so a rounding of the
+  // inputs (~1e-16 of the cage size) moves them by ~1e-16 diag / dist. Entrywise, relative to
+  // max(1, |W_ref|): |W_fast - W_ref| <= 2e-13 + 2e-15 diag / dist (measured: at most 6% of that; the
+  // SSE2 kernel, without FMA, is within 4e-14 everywhere; a 6-term atan series already fails). With and
+  // without the exterior extension (points just outside take it), on a non-convex cage at the origin and
+  // on a sphere far from it (with SIMD padding in every loop).
+  Mesh sphere = uv_sphere(8, 11, 1.0);  // 79 vertices, 231 edges, 154 faces: none a multiple of 4
+  sphere.V.rowwise() += Eigen::RowVector3d(30, -20, 50);
+  std::mt19937 rng(11);
+  for (const Mesh& cage : {l_prism_cage(), sphere}) {
+    const Eigen::MatrixXi T = triangulate(cage.F);
+    const Eigen::MatrixXd P = interior_and_near_surface_points(cage, T, 60, rng);
+    const double diag = (cage.V.colwise().maxCoeff() - cage.V.colwise().minCoeff()).norm();
+    Eigen::VectorXd tolerance(P.rows());
+    for (Eigen::Index i = 0; i < P.rows(); ++i) {
+      double dist = std::numeric_limits<double>::infinity();
+      for (Eigen::Index t = 0; t < T.rows(); ++t) {
+        const Eigen::Vector3d a = cage.V.row(T(t, 0)), b = cage.V.row(T(t, 1)), c = cage.V.row(T(t, 2));
+        const Eigen::Vector3d p = P.row(i).transpose(), bc = closest_point_triangle_barycentric(p, a, b, c);
+        dist = std::min(dist, (bc(0) * a + bc(1) * b + bc(2) * c - p).norm());
+      }
+      tolerance(i) = 2e-13 + 2e-15 * diag / dist;
+    }
+    for (bool extend : {false, true}) {
+      int outside_ref = -1;
+      const Eigen::MatrixXd R = green_coordinates_3d_reference(P, cage.V, T, &outside_ref, extend);
+      ASSERT_TRUE(R.allFinite()) << cage.path;
+      EXPECT_GT(outside_ref, 0) << cage.path;  // some near-surface points are outside
+      for (bool baseline : {true, false}) {
+        const SimdBaseline mode(baseline);
+        int outside = -1;
+        const Eigen::MatrixXd W = green_coordinates_3d(P, cage.V, T, &outside, extend, 2);
+        EXPECT_EQ(outside, outside_ref) << cage.path;
+        const Eigen::ArrayXXd scaled = (W - R).array().abs() / R.array().abs().max(1.0);
+        for (Eigen::Index i = 0; i < P.rows(); ++i) {
+          Eigen::Index col = 0;
+          const double worst = scaled.row(i).maxCoeff(&col);
+          EXPECT_LE(worst, tolerance(i)) << cage.path << (baseline ? " SSE2" : " default SIMD") << " extend "
+                                         << extend << ": point " << i << " (" << P.row(i) << ") column " << col
+                                         << " fast " << W(i, col) << " reference " << R(i, col);
+        }
+      }
+    }
+  }
+}
+
+TEST(Green3D, ThreadCountDoesNotChangeTheResult) {
+  // Rows are computed independently and written in chunks; 1 and 3 threads, a point count that is not a
+  // multiple of the chunk size, give the same matrix bit for bit.
+  const Mesh cage = l_prism_cage();
+  const Eigen::MatrixXi T = triangulate(cage.F);
+  std::mt19937 rng(5);
+  const Eigen::MatrixXd P = interior_and_near_surface_points(cage, T, 45, rng);
+  const Eigen::MatrixXd A = green_coordinates_3d(P, cage.V, T, nullptr, true, 1);
+  const Eigen::MatrixXd B = green_coordinates_3d(P, cage.V, T, nullptr, true, 3);
+  EXPECT_EQ((A - B).cwiseAbs().maxCoeff(), 0.0);
 }

@@ -2,6 +2,8 @@
 // (assets/creature.obj in assets/creature_cage.obj) and on its midpoint-subdivided (~100k vertex)
 // version; MVC is the reference for the GC target (GC bind <= 2x MVC bind), HC uses a 64^3 grid
 // (target <= 2 s for a 150-vertex cage on 2 cores). 2D methods on a planar disc of points.
+// The 3D binds report wall time ("Time") and the CPU time of all threads of the process ("CPU"): on a
+// shared machine the second shows the work done when the first is inflated by other processes.
 // Run: bench_coords --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -69,16 +71,15 @@ void BM_Bind_MVC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::MeanValue,
 void BM_Bind_GC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::Green, st.range(1) != 0); }
 void BM_Bind_HC(benchmark::State& st) { bind_3d(st, cw::CoordMethod::Harmonic, st.range(1) != 0); }
 
-// Arguments: (grid, 0 = creature / 1 = subdivided ~100k).
-BENCHMARK(BM_Bind_MVC)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK(BM_Bind_GC)->Args({0, 0})->Args({0, 1})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-BENCHMARK(BM_Bind_HC)
-    ->Args({32, 0})
-    ->Args({64, 0})
-    ->Args({64, 1})
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
+// Arguments: (grid, 0 = creature / 1 = subdivided ~100k). One bind per repetition; wall and
+// process CPU time.
+void bind_args(benchmark::internal::Benchmark* b, std::initializer_list<std::vector<int64_t>> args) {
+  for (const auto& a : args) b->Args(a);
+  b->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(1);
+}
+BENCHMARK(BM_Bind_MVC)->Apply([](benchmark::internal::Benchmark* b) { bind_args(b, {{0, 0}, {0, 1}}); });
+BENCHMARK(BM_Bind_GC)->Apply([](benchmark::internal::Benchmark* b) { bind_args(b, {{0, 0}, {0, 1}}); });
+BENCHMARK(BM_Bind_HC)->Apply([](benchmark::internal::Benchmark* b) { bind_args(b, {{32, 0}, {64, 0}, {64, 1}}); });
 
 // 2D: a 64-gon star cage and 100k points in a disc.
 void bind_2d(benchmark::State& state, cw::CoordMethod method) {
