@@ -1,8 +1,10 @@
 #include "render/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 
@@ -47,6 +49,14 @@ struct TextureBuffer {
     glDeleteBuffers(1, &buffer);
   }
 };
+
+// Rows padded to 4 floats (RGBA32F texels: llvmpipe fetches them several times faster than RGB32F).
+std::vector<float> to_float4_rows(const Eigen::MatrixXd& M) {
+  std::vector<float> out(static_cast<size_t>(M.rows() * 4), 0.0f);
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (int c = 0; c < 3; ++c) out[static_cast<size_t>(i * 4 + c)] = static_cast<float>(M(i, c));
+  return out;
+}
 
 std::vector<float> to_float_rows(const Eigen::MatrixXd& M) {
   std::vector<float> out(static_cast<size_t>(M.rows() * 3));
@@ -114,8 +124,84 @@ bool is_closed(const Eigen::MatrixXi& T) {
   return edges == reversed && std::adjacent_find(edges.begin(), edges.end()) == edges.end();
 }
 
+// The triangles incident to each vertex v as fans of its neighbours: a run q0 q1 ... qm stands for
+// the triangles (v, q_k, q_k+1) in winding order; runs are separated by -1. A closed manifold vertex
+// of valence m is one run of m + 1 entries (q0 repeated at the end), so the normals pass fetches each
+// neighbour once instead of twice. Open and non-manifold vertices get several runs; every triangle
+// appears exactly once. spans: (offset, count) per vertex into corners.
+struct TriangleFans {
+  std::vector<GLint> spans, corners;
+};
+
+TriangleFans triangle_fans(const Eigen::MatrixXi& T, int nv) {
+  using Pair = std::pair<int, int>;  // (b, c) of a triangle (v, b, c)
+  // Incident pairs per vertex (CSR).
+  std::vector<size_t> start(static_cast<size_t>(nv) + 1, 0);
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int c = 0; c < 3; ++c) ++start[static_cast<size_t>(T(t, c)) + 1];
+  for (size_t v = 0; v < static_cast<size_t>(nv); ++v) start[v + 1] += start[v];
+  std::vector<Pair> pairs(start.back());
+  std::vector<size_t> fill(start.begin(), start.end() - 1);
+  for (Eigen::Index t = 0; t < T.rows(); ++t)
+    for (int c = 0; c < 3; ++c) pairs[fill[static_cast<size_t>(T(t, c))]++] = {T(t, (c + 1) % 3), T(t, (c + 2) % 3)};
+
+  TriangleFans fans;
+  fans.spans.resize(static_cast<size_t>(nv) * 2);
+  fans.corners.reserve(pairs.size() + static_cast<size_t>(nv));
+  std::vector<char> used;
+  std::vector<int> ends;  // every pair's c, sorted: b is a fan start when it is nobody's c
+  for (size_t v = 0; v < static_cast<size_t>(nv); ++v) {
+    Pair* first = pairs.data() + start[v];
+    Pair* last = pairs.data() + start[v + 1];
+    std::sort(first, last);  // by b: the pair continuing a fan at c is found by binary search
+    used.assign(static_cast<size_t>(last - first), 0);
+    ends.clear();
+    for (const Pair* p = first; p != last; ++p) ends.push_back(p->second);
+    std::sort(ends.begin(), ends.end());
+    const size_t offset = fans.corners.size();
+    // Pass 0 starts the fans that begin at a boundary edge, so an open fan is one run; pass 1 the
+    // closed ones (and whatever a non-manifold vertex has left).
+    for (int pass = 0; pass < 2; ++pass)
+      for (Pair* s = first; s != last; ++s) {
+        if (used[static_cast<size_t>(s - first)]) continue;
+        if (pass == 0 && std::binary_search(ends.begin(), ends.end(), s->first)) continue;
+        if (fans.corners.size() > offset) fans.corners.push_back(-1);
+        fans.corners.push_back(s->first);
+        for (Pair* cur = s; cur;) {
+          used[static_cast<size_t>(cur - first)] = 1;
+          const int c = cur->second;
+          fans.corners.push_back(c);
+          Pair* next = std::lower_bound(first, last, Pair{c, std::numeric_limits<int>::min()});
+          while (next != last && next->first == c && used[static_cast<size_t>(next - first)]) ++next;
+          cur = next != last && next->first == c ? next : nullptr;
+        }
+      }
+    fans.spans[v * 2] = static_cast<GLint>(offset);
+    fans.spans[v * 2 + 1] = static_cast<GLint>(fans.corners.size() - offset);
+  }
+  return fans;
+}
+
 void set_mat4(int location, const glm::mat4& m) { glUniformMatrix4fv(location, 1, GL_FALSE, &m[0][0]); }
 void set_vec3(int location, const glm::vec3& v) { glUniform3f(location, v.x, v.y, v.z); }
+
+// Pass timing for profiling: when on, waits for the GPU and adds the time since the last mark to `slot`.
+struct PassTimer {
+  bool on = false;
+  std::chrono::steady_clock::time_point last;
+  void start() {
+    if (!on) return;
+    glFinish();
+    last = std::chrono::steady_clock::now();
+  }
+  void mark(double& slot) {
+    if (!on) return;
+    glFinish();
+    const auto now = std::chrono::steady_clock::now();
+    slot += std::chrono::duration<double, std::milli>(now - last).count();
+    last = now;
+  }
+};
 
 }  // namespace
 
@@ -125,6 +211,7 @@ struct Renderer::Impl {
   ShaderProgram deform{"deform.vert", "", {"tf_position", "tf_heat"}};
   ShaderProgram normals{"normals.vert", "", {"tf_normal"}};
   ShaderProgram mesh{"mesh.vert", "mesh.frag"};
+  ShaderProgram mesh_heatmap{"mesh.vert", "mesh.frag", {}, {"HEATMAP"}};
   ShaderProgram background{"background.vert", "background.frag"};
   ShaderProgram grid{"grid.vert", "grid.frag"};
   ShaderProgram lines{"lines.vert", "lines.frag"};
@@ -141,14 +228,14 @@ struct Renderer::Impl {
   GLuint deform_vao = 0, span_buffer = 0;          // a_span (offset, count) per vertex
   GLuint normals_vao = 0, ring_span_buffer = 0;    // a_ring_span per vertex
   GLuint draw_vao = 0, element_buffer = 0;
-  GLuint position_buffer = 0, normal_buffer = 0;   // transform-feedback outputs
+  GLuint position_buffer = 0, normal_buffer = 0;   // transform-feedback outputs, vec4 per vertex
   GLuint heat_feedback_buffer = 0, heat_custom_buffer = 0;
-  GLuint positions_view = 0;                       // RGB32F texture view of position_buffer
+  GLuint positions_view = 0;                       // RGBA32F texture view of position_buffer
   GLuint empty_vao = 0;
   // 1x1 framebuffer bound during the transform-feedback passes: headless contexts have no default
   // framebuffer, and drawing (even with rasterizer discard) needs a complete one.
   GLuint feedback_fbo = 0, feedback_color = 0;
-  TextureBuffer ring, pairs, dense_weights, controls;
+  TextureBuffer ring, pairs, dense_weights, controls;  // ring: triangle fans (see triangle_fans)
   EdgeList mesh_edges;
 
   // ---- weights / controls ----
@@ -177,6 +264,9 @@ struct Renderer::Impl {
   int target_width = 0, target_height = 0, target_samples = 0;
   int offscreen_samples = 4;
   bool mesh_closed = false;
+
+  PassTimer timer;
+  PassTimes pass_times;
 
   Impl() {
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer);
@@ -237,10 +327,10 @@ struct Renderer::Impl {
     glBindVertexArray(draw_vao);
     glBindBuffer(GL_ARRAY_BUFFER, position_buffer);
     glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
     glBindBuffer(GL_ARRAY_BUFFER, normal_buffer);
     glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 4 * sizeof(float), nullptr);
     glEnableVertexAttribArray(2);
     glBindVertexArray(0);
     select_heat_source(false);
@@ -250,12 +340,12 @@ struct Renderer::Impl {
 
     glGenTextures(1, &positions_view);
     glBindTexture(GL_TEXTURE_BUFFER, positions_view);
-    glTexBuffer(GL_TEXTURE_BUFFER, GL_RGB32F, position_buffer);
+    glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, position_buffer);
 
-    ring.create(GL_RG32I);
+    ring.create(GL_R32I);
     pairs.create(GL_RG32F);
     dense_weights.create(GL_R32F);
-    controls.create(GL_RGB32F);
+    controls.create(GL_RGBA32F);
     cage_points.create(GL_RGB32F);
     mesh_edges.create();
     cage_edges.create();
@@ -351,7 +441,7 @@ struct Renderer::Impl {
   }
 
   void upload_controls(const Eigen::MatrixXd& C) {
-    const std::vector<float> data = to_float_rows(C);
+    const std::vector<float> data = to_float4_rows(C);
     controls.upload(data.data(), data.size() * sizeof(float), GL_STREAM_DRAW);
     deformation_dirty = true;
   }
@@ -363,6 +453,7 @@ struct Renderer::Impl {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, feedback_fbo);
     glEnable(GL_RASTERIZER_DISCARD);
     glBindTransformFeedback(GL_TRANSFORM_FEEDBACK, transform_feedback);
+    timer.start();
 
     deform.use();
     glUniform1i(deform.uniform("u_dense"), dense ? 1 : 0);
@@ -380,6 +471,7 @@ struct Renderer::Impl {
     glBeginTransformFeedback(GL_POINTS);
     glDrawArrays(GL_POINTS, 0, num_vertices);
     glEndTransformFeedback();
+    timer.mark(pass_times.deform_ms);
 
     normals.use();
     glActiveTexture(GL_TEXTURE0);
@@ -393,6 +485,7 @@ struct Renderer::Impl {
     glBeginTransformFeedback(GL_POINTS);
     glDrawArrays(GL_POINTS, 0, num_vertices);
     glEndTransformFeedback();
+    timer.mark(pass_times.normals_ms);
 
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
     glBindTransformFeedback(GL_TRANSFORM_FEEDBACK, 0);
@@ -415,8 +508,9 @@ struct Renderer::Impl {
   // A per-vertex vec3 transform-feedback output (positions or normals), after deforming if needed.
   Eigen::MatrixXf read_back_vec3(GLuint buffer) {
     update_deformation();
-    const std::vector<float> data = read_buffer(buffer, static_cast<size_t>(num_vertices) * 3);
-    return Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>>(data.data(), num_vertices, 3);
+    const std::vector<float> data = read_buffer(buffer, static_cast<size_t>(num_vertices) * 4);
+    return Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, 4, Eigen::RowMajor>>(data.data(), num_vertices, 4)
+        .leftCols<3>();
   }
 
   void update_handle_states() {
@@ -514,6 +608,7 @@ struct Renderer::Impl {
   // Into the sub-rectangle (x, y, width, height) of the bound framebuffer (GL pixels, origin bottom-left);
   // `scissored` keeps the clear and every draw inside it (side-by-side views).
   void draw(const Camera& camera, int x, int y, int width, int height, bool scissored) {
+    pass_times = PassTimes{};
     update_deformation();
     update_handle_states();
     const float aspect = static_cast<float>(width) / static_cast<float>(std::max(height, 1));
@@ -522,6 +617,7 @@ struct Renderer::Impl {
     const glm::mat4 view_projection = projection * view;
     const float scale = style.pixel_scale;
 
+    timer.start();
     glViewport(x, y, width, height);
     if (scissored) {
       glEnable(GL_SCISSOR_TEST);
@@ -543,6 +639,7 @@ struct Renderer::Impl {
     set_vec3(background.uniform("u_bottom"), style.background_bottom);
     glBindVertexArray(empty_vao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
+    timer.mark(pass_times.clear_ms);
 
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
@@ -550,21 +647,25 @@ struct Renderer::Impl {
       // Closed meshes: back faces are hidden unless the deformation folds the surface, so culling
       // them halves the triangles the rasteriser sets up (llvmpipe is setup-bound on big meshes).
       if (style.cull_closed_back_faces && mesh_closed) glEnable(GL_CULL_FACE);
-      mesh.use();
-      set_mat4(mesh.uniform("u_view"), view);
-      set_mat4(mesh.uniform("u_projection"), projection);
-      set_vec3(mesh.uniform("u_albedo"), style.mesh_color * style.mesh_color);  // gamma 2 (common.glsl)
-      set_vec3(mesh.uniform("u_view_up"), glm::normalize(glm::mat3(view) * glm::vec3(0, 1, 0)));
-      glUniform1i(mesh.uniform("u_heat_on"), style.show_heatmap && (heat_custom || heat_column >= 0) ? 1 : 0);
-      glActiveTexture(GL_TEXTURE0);
-      glBindTexture(GL_TEXTURE_2D, colormap_texture);
-      glUniform1i(mesh.uniform("u_colormaps"), 0);
-      glUniform1f(mesh.uniform("u_colormap_row"), style.colormap == Colormap::Turbo ? 0.75f : 0.25f);
-      glUniform2f(mesh.uniform("u_heat_range"), static_cast<float>(heat_lo), static_cast<float>(heat_hi));
+      const bool heat_on = style.show_heatmap && (heat_custom || heat_column >= 0);
+      const ShaderProgram& program = heat_on ? mesh_heatmap : mesh;
+      program.use();
+      set_mat4(program.uniform("u_view"), view);
+      set_mat4(program.uniform("u_projection"), projection);
+      set_vec3(program.uniform("u_albedo"), style.mesh_color * style.mesh_color);  // gamma 2 (common.glsl)
+      set_vec3(program.uniform("u_view_up"), glm::normalize(glm::mat3(view) * glm::vec3(0, 1, 0)));
+      if (heat_on) {
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, colormap_texture);
+        glUniform1i(program.uniform("u_colormaps"), 0);
+        glUniform1f(program.uniform("u_colormap_row"), style.colormap == Colormap::Turbo ? 0.75f : 0.25f);
+        glUniform2f(program.uniform("u_heat_range"), static_cast<float>(heat_lo), static_cast<float>(heat_hi));
+      }
       glBindVertexArray(draw_vao);
       glDrawElements(GL_TRIANGLES, num_triangle_indices, GL_UNSIGNED_INT, nullptr);
       glDisable(GL_CULL_FACE);
     }
+    timer.mark(pass_times.mesh_ms);
 
     // Translucent overlays: no depth writes, destination alpha kept opaque.
     glEnable(GL_BLEND);
@@ -608,6 +709,7 @@ struct Renderer::Impl {
       }
     }
 
+    timer.mark(pass_times.overlays_ms);
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glDisable(GL_BLEND);
@@ -642,34 +744,18 @@ void Renderer::set_mesh(const Mesh& mesh) {
   glBindVertexArray(0);
   r.num_triangle_indices = static_cast<GLsizei>(indices.size());
 
-  // Incident-triangle rings (CSR): for corner v of triangle (v, b, c) store (b, c) in winding order.
-  std::vector<GLint> ring_spans(static_cast<size_t>(nv) * 2, 0);
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int c = 0; c < 3; ++c) ++ring_spans[static_cast<size_t>(T(t, c)) * 2 + 1];
-  GLint offset = 0;
-  for (int v = 0; v < nv; ++v) {
-    ring_spans[static_cast<size_t>(v) * 2] = offset;
-    offset += ring_spans[static_cast<size_t>(v) * 2 + 1];
-  }
-  std::vector<GLint> ring_data(static_cast<size_t>(offset) * 2);
-  std::vector<GLint> fill(static_cast<size_t>(nv), 0);
-  for (Eigen::Index t = 0; t < T.rows(); ++t)
-    for (int c = 0; c < 3; ++c) {
-      const int v = T(t, c);
-      const size_t slot = static_cast<size_t>(ring_spans[static_cast<size_t>(v) * 2] + fill[static_cast<size_t>(v)]++);
-      ring_data[slot * 2] = T(t, (c + 1) % 3);
-      ring_data[slot * 2 + 1] = T(t, (c + 2) % 3);
-    }
-  r.check_texture_buffer_size(static_cast<size_t>(offset), "mesh triangle rings");
+  // Incident triangles as fans of neighbours for the normals pass.
+  const TriangleFans fans = triangle_fans(T, nv);
+  r.check_texture_buffer_size(fans.corners.size(), "mesh triangle fans");
   glBindBuffer(GL_ARRAY_BUFFER, r.ring_span_buffer);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(ring_spans.size() * sizeof(GLint)), ring_spans.data(),
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(fans.spans.size() * sizeof(GLint)), fans.spans.data(),
                GL_STATIC_DRAW);
-  r.ring.upload(ring_data.data(), ring_data.size() * sizeof(GLint), GL_STATIC_DRAW);
+  r.ring.upload(fans.corners.data(), fans.corners.size() * sizeof(GLint), GL_STATIC_DRAW);
 
   // Transform-feedback outputs.
   for (GLuint b : {r.position_buffer, r.normal_buffer}) {
     glBindBuffer(GL_ARRAY_BUFFER, b);
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(static_cast<size_t>(nv) * 3 * sizeof(float)), nullptr,
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(static_cast<size_t>(nv) * 4 * sizeof(float)), nullptr,
                  GL_DYNAMIC_COPY);
   }
   for (GLuint b : {r.heat_feedback_buffer, r.heat_custom_buffer}) {
@@ -734,6 +820,10 @@ void Renderer::set_deformed_positions(const Eigen::MatrixXd& V) {
 void Renderer::set_offscreen_samples(int samples) {
   impl_->offscreen_samples = std::clamp(samples, 0, 16);
 }
+
+void Renderer::set_pass_timing(bool on) { impl_->timer.on = on; }
+
+const PassTimes& Renderer::last_pass_times() const { return impl_->pass_times; }
 
 bool Renderer::mesh_is_closed() const { return impl_->mesh_closed; }
 

@@ -7,13 +7,15 @@
 //  - set_weights(W) uploads W ONCE per bind. Sparse W (e.g. W.top_k(K), any K) becomes a texture
 //    buffer of (control index, weight) pairs plus a per-vertex (offset, count) attribute; dense W
 //    becomes a row-major float texture buffer (rows = vertices).
-//  - set_controls(C) uploads only C (#controls x 3, a RGB32F texture buffer, so any number of
-//    controls fits: cage vertices, Green coordinates' face terms, lattice points...).
+//  - set_controls(C) uploads only C (#controls rows, a texture buffer padded to RGBA32F, which
+//    llvmpipe fetches much faster than RGB32F; any number of controls fits: cage vertices, Green
+//    coordinates' face terms, lattice points...).
 //  - Each frame a transform-feedback pass evaluates sum_j W_ij C_j per vertex into a position buffer;
 //    a second transform-feedback pass computes smooth area-weighted vertex normals of the DEFORMED
-//    surface from each vertex's incident triangles (same formula as cw::vertex_normals); the draw
-//    passes read both buffers. So normals always match the deformed shape, and the deformed positions
-//    can be read back (read_back_deformed_positions) exactly as the GPU drew them.
+//    surface from each vertex's incident triangles, stored as fans of neighbours so each neighbour
+//    is fetched once (same formula as cw::vertex_normals); the draw passes read both buffers. So
+//    normals always match the deformed shape, and the deformed positions can be read back
+//    (read_back_deformed_positions) exactly as the GPU drew them.
 //  - Non-linear deformers (twist, bend, ...): call set_deformed_positions(V), which binds W = identity
 //    (sparse, K = 1: one fetch per vertex) once and then uploads V as C.
 //
@@ -51,6 +53,16 @@ struct RenderStyle {
   glm::vec3 hovered_color{1.00f, 0.85f, 0.30f};
   glm::vec3 background_top{0.30f, 0.33f, 0.38f};
   glm::vec3 background_bottom{0.12f, 0.13f, 0.15f};
+};
+
+// Wall time of each pass of the last frame, measured with glFinish before and after each pass (so
+// only meaningful with pass timing on; it serialises the GPU and slows the frame). Milliseconds.
+struct PassTimes {
+  double deform_ms = 0;      // transform feedback: W * C
+  double normals_ms = 0;     // transform feedback: deformed vertex normals
+  double clear_ms = 0;       // clear + background gradient
+  double mesh_ms = 0;        // the shaded mesh draw
+  double overlays_ms = 0;    // grid, wireframe, cage lines, handles
 };
 
 class Renderer {
@@ -119,6 +131,10 @@ class Renderer {
   // render_image without the read-back: draws into the internal framebuffer only (benchmarks,
   // warming up). Leaves framebuffer 0 bound afterwards.
   void render_offscreen(const Camera& camera, int width, int height);
+
+  // Profiling (benchmarks): with timing on, every pass is bracketed by glFinish and timed.
+  void set_pass_timing(bool on);
+  const PassTimes& last_pass_times() const;
 
   // ---- read-back -------------------------------------------------------------------------------
   // GPU-deformed positions / normals (#V x 3) from the transform-feedback buffers (runs the

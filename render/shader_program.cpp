@@ -38,8 +38,23 @@ static std::string expand_includes(const std::string& name, int depth) {
 
 std::string load_shader_source(const std::string& name) { return expand_includes(name, 0); }
 
-static GLuint compile(GLenum stage, const std::string& name) {
-  const std::string source = load_shader_source(name);
+// `#define NAME 1` lines after the #version line (GLSL wants #version first); `#line 2` keeps the
+// GL log's line numbers those of the file.
+static std::string with_defines(const std::string& name, const std::string& source,
+                                const std::vector<std::string>& defines) {
+  if (defines.empty()) return source;
+  const auto end_of_version = source.find('\n');
+  if (source.compare(0, 8, "#version") != 0 || end_of_version == std::string::npos)
+    throw Error(resource_path("shaders/" + name), "shader variants need #version on the first line");
+  std::string out = source.substr(0, end_of_version + 1);
+  for (const auto& d : defines) out += "#define " + d + " 1\n";
+  out += "#line 2\n";
+  out += source.substr(end_of_version + 1);
+  return out;
+}
+
+static GLuint compile(GLenum stage, const std::string& name, const std::vector<std::string>& defines) {
+  const std::string source = with_defines(name, load_shader_source(name), defines);
   GLuint shader = glCreateShader(stage);
   const char* text = source.c_str();
   glShaderSource(shader, 1, &text, nullptr);
@@ -59,11 +74,12 @@ static GLuint compile(GLenum stage, const std::string& name) {
 }
 
 ShaderProgram::ShaderProgram(const std::string& vertex_file, const std::string& fragment_file,
-                             const std::vector<std::string>& feedback_varyings) {
-  GLuint vs = compile(GL_VERTEX_SHADER, vertex_file);
+                             const std::vector<std::string>& feedback_varyings,
+                             const std::vector<std::string>& defines) {
+  GLuint vs = compile(GL_VERTEX_SHADER, vertex_file, defines);
   GLuint fs = 0;
   try {
-    if (!fragment_file.empty()) fs = compile(GL_FRAGMENT_SHADER, fragment_file);
+    if (!fragment_file.empty()) fs = compile(GL_FRAGMENT_SHADER, fragment_file, defines);
   } catch (...) {
     glDeleteShader(vs);
     throw;

@@ -11,8 +11,11 @@ class ShaderProgram {
  public:
   // vertex_file / fragment_file are names under shaders/ (fragment may be empty for
   // transform-feedback-only programs). feedback_varyings are captured with GL_SEPARATE_ATTRIBS.
+  // defines (e.g. {"HEATMAP"}) become `#define NAME 1` after the #version line of both stages:
+  // variants of one source, so a feature that is off costs nothing (software rasterisers execute
+  // both sides of a branch).
   ShaderProgram(const std::string& vertex_file, const std::string& fragment_file,
-                const std::vector<std::string>& feedback_varyings = {});
+                const std::vector<std::string>& feedback_varyings = {}, const std::vector<std::string>& defines = {});
   ~ShaderProgram();
   ShaderProgram(const ShaderProgram&) = delete;
   ShaderProgram& operator=(const ShaderProgram&) = delete;

@@ -3,33 +3,42 @@
 // Sparse W: per-vertex span (offset, count) into a buffer of (control index, weight) pairs (any K;
 // K = 1 is the identity path used for CPU-deformed positions). Dense W: row-major floats, one row of
 // #controls per vertex. Also outputs W_ic for the heatmap column c (0 when c < 0).
+// C and the output are vec4 (w unused): llvmpipe fetches RGBA32F texels several times faster than RGB32F.
 uniform int u_dense;               // 0 = sparse pairs, 1 = dense rows
 uniform int u_num_controls;
 uniform int u_heat_column;         // -1 = none
-uniform samplerBuffer u_controls;  // RGB32F, #controls
+uniform samplerBuffer u_controls;  // RGBA32F, #controls
 uniform samplerBuffer u_pairs;     // RG32F (index, weight)
 uniform samplerBuffer u_dense_w;   // R32F, #vertices * #controls
 
 layout(location = 0) in ivec2 a_span;  // sparse: (offset, count) into u_pairs
 
-out vec3 tf_position;
+out vec4 tf_position;
 out float tf_heat;
 
 void main() {
   vec3 p = vec3(0.0);
   float heat = 0.0;
   if (u_dense == 0) {
-    for (int k = 0; k < a_span.y; ++k) {
-      vec2 iw = texelFetch(u_pairs, a_span.x + k).xy;
-      int j = int(iw.x);
-      p += iw.y * texelFetch(u_controls, j).xyz;
-      if (j == u_heat_column) heat = iw.y;
+    // Two loops so that the common case (no heatmap) does not pay for the column test per weight.
+    if (u_heat_column < 0) {
+      for (int k = 0; k < a_span.y; ++k) {
+        vec2 iw = texelFetch(u_pairs, a_span.x + k).xy;
+        p += iw.y * texelFetch(u_controls, int(iw.x)).xyz;
+      }
+    } else {
+      for (int k = 0; k < a_span.y; ++k) {
+        vec2 iw = texelFetch(u_pairs, a_span.x + k).xy;
+        int j = int(iw.x);
+        p += iw.y * texelFetch(u_controls, j).xyz;
+        if (j == u_heat_column) heat = iw.y;
+      }
     }
   } else {
     int base = gl_VertexID * u_num_controls;
     for (int j = 0; j < u_num_controls; ++j) p += texelFetch(u_dense_w, base + j).x * texelFetch(u_controls, j).xyz;
     if (u_heat_column >= 0) heat = texelFetch(u_dense_w, base + u_heat_column).x;
   }
-  tf_position = p;
+  tf_position = vec4(p, 1.0);
   tf_heat = heat;
 }

@@ -3,18 +3,23 @@
 // so the model always reads well while orbiting). Back faces (inside-out regions) get a red tint.
 // Optional heatmap: colormap of the normalised value with faint iso-lines every 0.1. The colormap
 // is a lookup texture filled from cw::colormap (render/colormap.cpp), so CPU legend and GPU agree.
+// The heatmap is a compile-time variant (HEATMAP): llvmpipe runs both sides of a branch, so a
+// uniform-off heatmap block cost about half of this shader.
 #include "common.glsl"
 
 uniform vec3 u_albedo;          // linear mesh colour
 uniform vec3 u_view_up;         // world +y in view space
-uniform int u_heat_on;
+#ifdef HEATMAP
 uniform float u_colormap_row;   // v coordinate of the colormap's row in u_colormaps
 uniform sampler2D u_colormaps;  // 256 x #maps, display RGB
 uniform vec2 u_heat_range;      // lo, hi
+#endif
 
 in vec3 v_view_position;
 in vec3 v_view_normal;
+#ifdef HEATMAP
 in float v_heat;
+#endif
 
 out vec4 frag_color;
 
@@ -29,7 +34,8 @@ void main() {
   vec3 v = normalize(-v_view_position);
 
   vec3 albedo = u_albedo;
-  if (u_heat_on != 0) {
+#ifdef HEATMAP
+  {
     float t = (v_heat - u_heat_range.x) / max(u_heat_range.y - u_heat_range.x, 1e-12);
     albedo = to_linear(texture(u_colormaps, vec2(clamp(t, 0.0, 1.0) * (255.0 / 256.0) + 0.5 / 256.0, u_colormap_row)).rgb);
     float bands = t * 10.0;
@@ -37,6 +43,7 @@ void main() {
     float line = 1.0 - smoothstep(0.0, 1.5 * fwidth(bands), d);
     albedo *= 1.0 - 0.3 * line * step(0.0, t) * step(t, 1.0);
   }
+#endif
   if (!gl_FrontFacing) albedo = mix(albedo, to_linear(vec3(0.75, 0.22, 0.25)), 0.65);
 
   const vec3 key_dir = normalize(vec3(-0.45, 0.65, 0.62));

@@ -172,6 +172,56 @@ TEST_F(RenderGpu, GpuNormalsMatchCpuVertexNormalsOfDeformedMesh) {
   }
 }
 
+// The normals pass walks each vertex's incident triangles as fans of neighbours; open boundaries,
+// non-manifold edges and vertices, isolated vertices and degenerate triangles must still give the
+// CPU's area-weighted normals (zero where the CPU's is zero).
+TEST_F(RenderGpu, GpuNormalsMatchCpuOnOpenAndNonManifoldMeshes) {
+  cw::Mesh m = uv_sphere(6, 8, 1.0);
+  cw::Polygons kept;  // open cap: drop faces reaching below y = -0.2 (those vertices become isolated)
+  for (const auto& f : m.F) {
+    bool low = false;
+    for (int i : f) low = low || m.V(i, 1) < -0.2;
+    if (!low) kept.push_back(f);
+  }
+  m.F = kept;
+  const int base = static_cast<int>(m.V.rows());
+  Eigen::MatrixXd extra(8, 3);
+  extra << 2, 0, 0,  2, 1, 0,  3, 0.5, 0.3,  1.5, 0.5, 0.8,  2.5, 0.4, -0.9,  // edge (A, B) shared by 3 triangles
+      4, 0, 0,  4.5, 1, 0,  3.5, 1, 0.2;                                       // bow-tie centre X and a wing
+  m.V.conservativeResize(base + extra.rows(), 3);
+  m.V.bottomRows(extra.rows()) = extra;
+  const int A = base, B = base + 1, C1 = base + 2, C2 = base + 3, C3 = base + 4, X = base + 5;
+  m.F.push_back({A, B, C1});
+  m.F.push_back({B, A, C2});
+  m.F.push_back({A, B, C3});
+  m.F.push_back({X, base + 6, base + 7});
+  m.F.push_back({X, C1, C3});       // X shared by two fans that meet only at X
+  m.F.push_back({0, 0, 1});         // degenerate (repeated corner)
+
+  Eigen::MatrixXd P = m.V;  // a twisted copy, so normals are not the rest ones
+  for (int i = 0; i < P.rows(); ++i) {
+    const double a = 0.5 * P(i, 1), x = P(i, 0), z = P(i, 2);
+    P(i, 0) = std::cos(a) * x - std::sin(a) * z;
+    P(i, 2) = std::sin(a) * x + std::cos(a) * z;
+  }
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_deformed_positions(P);
+  const Eigen::MatrixXd N = cw::vertex_normals(P, cw::triangulate(m.F));
+  const Eigen::MatrixXf gpu = r.read_back_deformed_normals();
+  ASSERT_EQ(gpu.rows(), N.rows());
+  int isolated = 0;
+  for (int i = 0; i < N.rows(); ++i) {
+    if (N.row(i).norm() == 0.0) {
+      ++isolated;
+      EXPECT_LT(gpu.row(i).norm(), 1e-6) << "vertex " << i;
+    } else {
+      EXPECT_GT(gpu.row(i).cast<double>().dot(N.row(i)), 1.0 - 1e-4) << "vertex " << i;
+    }
+  }
+  EXPECT_GT(isolated, 0);  // the dropped bottom really left vertices without triangles
+}
+
 TEST_F(RenderGpu, HeatmapRangeIsTheWeightColumnRange) {
   const cw::Mesh m = uv_sphere(8, 12, 1.0);
   const Eigen::MatrixXd Wd = random_weights(m.num_vertices(), 10, 10);

@@ -1,6 +1,6 @@
 // Frame time while dragging a cage handle: upload C + GPU deformation (transform feedback) + GPU
-// normals + draw (1280x720, 4x or no MSAA, mesh + cage + handles + grid) + glFinish, on headless EGL (llvmpipe on CPU
-// machines). Scenes: the bundled default scene (dense MVC weights and top-16), and a ~100k-vertex
+// normals + draw (1280x720, 4x, 2x or no MSAA, mesh + cage + handles + grid) + glFinish, on
+// headless EGL (llvmpipe on CPU machines). Scenes: the bundled default scene (dense MVC weights and top-16), and a ~100k-vertex
 // sphere with a ~300-vertex cage (top-K sparse weights built from inverse distances: the renderer's
 // cost depends only on sizes and K), plus the identity (K = 1) path used for CPU-deformed positions.
 // Run: bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -138,8 +138,62 @@ void BM_Drag100kVertices(benchmark::State& state) {
 BENCHMARK(BM_Drag100kVertices)
     ->Args({1, 4})
     ->Args({16, 4})
+    ->Args({16, 2})
     ->Args({16, 0})
     ->Args({8, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Where the frame goes: the same drag with every pass bracketed by glFinish (slower than the real
+// frame, which overlaps nothing anyway on llvmpipe) and timed; counters are mean ms per frame.
+// A tiny viewport takes the rasteriser out (per-pixel cost ~0), leaving vertex work and setup.
+// Args: {K, MSAA samples, viewport width (height = width * 9 / 16)}
+void BM_PassBreakdown100k(benchmark::State& state) {
+  static cw::Mesh mesh = uv_sphere(251, 400, 1.0);
+  static cw::Mesh cage = uv_sphere(16, 20, 1.25);
+  Fixture& f = gl();
+  const int K = static_cast<int>(state.range(0));
+  const int width = static_cast<int>(state.range(2)), height = std::max(1, width * 9 / 16);
+  f.renderer.set_offscreen_samples(static_cast<int>(state.range(1)));
+  f.renderer.set_mesh(mesh);
+  f.renderer.set_cage(cage.V, cage.F);
+  setup_view(f, cage.V);
+  f.renderer.set_weights(nearest_weights(mesh.V, cage.V, K));
+  Eigen::MatrixXd C = cage.V;
+  const Eigen::RowVector3d start = C.row(0);
+  f.renderer.set_controls(C);
+  f.renderer.render_offscreen(f.camera, width, height);
+  f.renderer.set_pass_timing(true);
+  cw::PassTimes sum;
+  int frame = 0;
+  for (auto _ : state) {
+    C.row(0) = start + 0.05 * std::sin(0.1 * frame++) * Eigen::RowVector3d(1, 0.5, 0);
+    f.renderer.set_controls(C);
+    f.renderer.render_offscreen(f.camera, width, height);
+    glFinish();
+    const cw::PassTimes& t = f.renderer.last_pass_times();
+    sum.deform_ms += t.deform_ms;
+    sum.normals_ms += t.normals_ms;
+    sum.clear_ms += t.clear_ms;
+    sum.mesh_ms += t.mesh_ms;
+    sum.overlays_ms += t.overlays_ms;
+  }
+  f.renderer.set_pass_timing(false);
+  const double n = std::max<double>(1.0, static_cast<double>(state.iterations()));
+  state.counters["deform_ms"] = sum.deform_ms / n;
+  state.counters["normals_ms"] = sum.normals_ms / n;
+  state.counters["clear_ms"] = sum.clear_ms / n;
+  state.counters["mesh_ms"] = sum.mesh_ms / n;
+  state.counters["overlays_ms"] = sum.overlays_ms / n;
+  state.SetLabel("top-" + std::to_string(K) + ", msaa " + std::to_string(state.range(1)) + ", " +
+                 std::to_string(width) + "x" + std::to_string(height));
+}
+BENCHMARK(BM_PassBreakdown100k)
+    ->Args({16, 0, 1280})
+    ->Args({16, 0, 16})
+    ->Args({16, 2, 1280})
+    ->Args({16, 4, 1280})
+    ->Args({8, 0, 1280})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
