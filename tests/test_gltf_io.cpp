@@ -410,7 +410,8 @@ TEST(GltfIo, DeformedExportDropsStaleTangents) {
   GltfWriteOptions keep_normals;
   keep_normals.recompute_normals = false;
   write_gltf(kept, m, keep_normals);
-  for (const auto& prim : load_model(recomputed).meshes.at(0).primitives) {
+  const tinygltf::Model deformed = load_model(recomputed);
+  for (const auto& prim : deformed.meshes.at(0).primitives) {
     EXPECT_EQ(prim.attributes.count("TANGENT"), 0u);
     EXPECT_EQ(prim.attributes.count("NORMAL"), 1u);
   }
