@@ -22,6 +22,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/gltf_animation_export.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
 #include "render/image.h"
@@ -159,11 +160,39 @@ void Editor::redo() {
   scene_.sanitize_selection();
 }
 
-Eigen::MatrixXd Editor::current_positions() const {
+Eigen::MatrixXd Editor::current_positions() const { return positions_of(scene_, skin_); }
+
+Eigen::MatrixXd Editor::positions_of(const Scene& scene, const SkinState& skin) const {
   // The skeleton, while there is one, replaces the cage as the control source (app/editor_skin.h).
-  Eigen::MatrixXd V = skin_active() ? skinned_positions(skin_) : scene_.deformed_vertices();
-  if (scene_.stack && scene_.stack->size() > 0 && apply_stack_) V = scene_.stack->apply(V, scene_.mesh->F);
+  Eigen::MatrixXd V = skin.present() && skin.binding ? skinned_positions(skin) : scene.deformed_vertices();
+  if (scene.stack && scene.stack->size() > 0 && apply_stack_) V = scene.stack->apply(V, scene.mesh->F);
   return V;
+}
+
+void Editor::export_animation(const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != "glb" && ext != "gltf") throw Error(path, "animation export writes .glb or .gltf");
+  if (!timeline_has_keys()) throw Error(path, "the timeline has no keys to export (key a pose or a parameter first)");
+  if (!skin_active() && !scene_.binding_usable() && scene_.has_cage())
+    throw Error(path, "the binding is not ready yet (wait for the bind to finish)");
+  const double fps = scene_.timeline.fps, end = timeline_end();
+  const int count = static_cast<int>(std::floor(end * fps + 1e-9)) + 1;
+  if (count > 10000) throw Error(path, std::to_string(count) + " frames at " + std::to_string(fps) + " fps: too many (at most 10000)");
+  Scene probe = scene_;
+  SkinState probe_skin = skin_;
+  std::vector<double> times;
+  std::vector<Eigen::MatrixXd> frames;
+  for (int k = 0; k < count; ++k) {
+    const double t = k / fps;
+    probe.timeline.time = t;
+    apply_timeline(probe);  // as set_time does for the scene itself
+    if (probe_skin.present() && !probe_skin.keys.empty() && probe_skin.keys.rows() == probe_skin.bones())
+      probe_skin.pose = probe_skin.keys.evaluate(t, probe.timeline.loop);
+    times.push_back(t);
+    frames.push_back(positions_of(probe, probe_skin));
+  }
+  write_morph_animation(path, *scene_.mesh, times, frames);
+  show_info("Exported " + std::to_string(count) + " frames to " + path);
 }
 
 void Editor::export_deformed(const std::string& path) {
@@ -842,6 +871,8 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
         show_heatmap_ = c.text == "on";
       } else if (v == "export") {
         export_deformed(c.text);
+      } else if (v == "export-animation") {
+        export_animation(c.text);
       } else if (v == "screenshot") {
         screenshot_error_.clear();
         request_screenshot(c.text);  // captured at the end of the next frame, UI included

@@ -49,6 +49,10 @@ class Editor {
   void redo();
   void open_path(const std::string& path);  // .json scene, or a mesh as a new document
   void export_deformed(const std::string& path);
+  // The timeline as an animated glTF (.glb/.gltf): the mesh exactly as shown at every frame from 0 to
+  // the last key at the timeline's fps, as morph targets (core/gltf_animation_export). The scene is
+  // sampled on a copy, so the current time and pose stay as they are.
+  void export_animation(const std::string& path);
   void save_scene_as(const std::string& path);
   // Captured at the end of the next frame (so a closing dialog is not in the picture).
   void request_screenshot(const std::string& path) { screenshot_request_ = path; }
@@ -150,6 +154,8 @@ class Editor {
 
   // helpers
   Eigen::MatrixXd current_positions() const;  // deformed mesh as shown (cage W*C, then the stack)
+  // The same for another scene state (export_animation samples copies of scene_ and skin_).
+  Eigen::MatrixXd positions_of(const Scene& scene, const SkinState& skin) const;
   glm::vec2 to_view(float x, float y) const { return {x - view_x_, y - view_y_}; }
   bool in_view(float x, float y) const;
   Eigen::Vector3d selection_centroid() const;
@@ -254,7 +260,7 @@ class Editor {
   bool box_add_ = false;
 
   // file dialog
-  enum class FileAction { Open, LoadMesh, LoadCage, LoadPose, SaveScene, Export, Screenshot };
+  enum class FileAction { Open, LoadMesh, LoadCage, LoadPose, SaveScene, Export, Screenshot, ExportAnimation };
   struct FileDialog {
     bool requested = false;
     FileAction action = FileAction::Open;

@@ -145,6 +145,8 @@ void Editor::draw_menu_bar() {
     }
     if (ImGui::MenuItem("Save scene as…", "Ctrl+Shift+S")) open_file_dialog(FileAction::SaveScene);
     if (ImGui::MenuItem("Export deformed mesh…", "Ctrl+E")) open_file_dialog(FileAction::Export);
+    if (ImGui::MenuItem("Export animation…", nullptr, false, timeline_has_keys()))
+      open_file_dialog(FileAction::ExportAnimation);
     if (ImGui::MenuItem("Save screenshot…")) open_file_dialog(FileAction::Screenshot);
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
@@ -479,6 +481,7 @@ void Editor::open_file_dialog(FileAction action) {
   switch (action) {
     case FileAction::SaveScene: dialog_.name = scene_.path.empty() ? "scene.json" : file_name(scene_.path); break;
     case FileAction::Export: dialog_.name = fs::path(scene_.mesh_file).stem().string() + "_deformed.glb"; break;
+    case FileAction::ExportAnimation: dialog_.name = fs::path(scene_.mesh_file).stem().string() + "_animation.glb"; break;
     case FileAction::Screenshot: dialog_.name = "screenshot.png"; break;
     default: dialog_.name.clear(); break;
   }
@@ -492,15 +495,16 @@ void Editor::run_file_action(FileAction action, const std::string& path) {
     case FileAction::LoadPose: execute(make_load_pose(scene_, path)); break;
     case FileAction::SaveScene: save_scene_as(path); break;
     case FileAction::Export: export_deformed(path); break;
+    case FileAction::ExportAnimation: export_animation(path); break;
     case FileAction::Screenshot: request_screenshot(path); break;
   }
 }
 
 void Editor::draw_file_dialog() {
   static const char* titles[] = {"Open scene or mesh", "Load mesh", "Load cage", "Load pose",
-                                 "Save scene",         "Export deformed mesh", "Save screenshot"};
+                                 "Save scene",         "Export deformed mesh", "Save screenshot", "Export animation"};
   const bool saving = dialog_.action == FileAction::SaveScene || dialog_.action == FileAction::Export ||
-                      dialog_.action == FileAction::Screenshot;
+                      dialog_.action == FileAction::Screenshot || dialog_.action == FileAction::ExportAnimation;
   if (dialog_.requested) {
     ImGui::OpenPopup("File##dialog");
     dialog_.requested = false;

@@ -45,6 +45,7 @@ const std::map<std::string, Signature>& signatures() {
       {"frame-selection", {Args::None, 0, 0, "frame-selection"}},
       {"heatmap", {Args::Text, 0, 0, "heatmap on|off"}},
       {"export", {Args::Text, 0, 0, "export PATH"}},
+      {"export-animation", {Args::Text, 0, 0, "export-animation PATH"}},
       {"screenshot", {Args::Text, 0, 0, "screenshot PATH"}},
       {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},

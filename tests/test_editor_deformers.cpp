@@ -4,6 +4,7 @@
 // at all, ring i by S(i) delta), a lattice point drag, undo restoring the mesh, and the scene file
 // keeping the edited stack inline.
 #include <gtest/gtest.h>
+#include <tiny_gltf.h>
 
 #include "tests/test_util.h"
 #include <sys/wait.h>
@@ -461,4 +462,65 @@ TEST_F(EditorDeformers, PickAtRayCastsTheShownMeshAndPullsOneVertexByDelta) {
     }
   }
   EXPECT_EQ(moved, 1);
+}
+
+// File > Export animation: the timeline sampled at its fps into morph targets; frame k re-read from
+// the file (base + target k) is the twist with the keyed rate interpolated at t_k, and the file is
+// valid glTF.
+TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
+  ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  const fs::path glb = dir / "twist_anim.glb", bad = dir / "anim.obj";
+  std::ostringstream s;
+  s << "add-deformer twist k=0 axis=z origin=0,0,0\n"
+    << "key-param 0 k 0\n"
+    << "set-param 0 k 1.2\n"
+    << "key-param 0 k 1\n"
+    << "fps 4\n"
+    << "time 0.5\n"
+    << "export-animation " << glb.string() << "\n"
+    << "expect-time 0.5\n"  // sampling works on a copy: the editor stays where it was
+    << "quit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string gerr, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &gerr, &warn, glb.string())) << gerr;
+  const auto floats = [&](int accessor) {
+    const tinygltf::Accessor& a = model.accessors.at(size_t(accessor));
+    const tinygltf::BufferView& v = model.bufferViews.at(size_t(a.bufferView));
+    const float* p = reinterpret_cast<const float*>(model.buffers.at(0).data.data() + v.byteOffset + a.byteOffset);
+    const int n = a.type == TINYGLTF_TYPE_VEC3 ? 3 : 1;
+    Eigen::MatrixXd M(Eigen::Index(a.count), n);
+    for (size_t i = 0; i < a.count; ++i)
+      for (int c = 0; c < n; ++c) M(Eigen::Index(i), c) = p[i * n + size_t(c)];
+    return M;
+  };
+  const auto& prim = model.meshes.at(0).primitives.at(0);
+  ASSERT_EQ(prim.targets.size(), 5u);  // t = 0, 0.25, 0.5, 0.75, 1
+  const Eigen::MatrixXd base = floats(prim.attributes.at("POSITION"));
+  const Eigen::MatrixXd times = floats(model.animations.at(0).samplers.at(0).input);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_NEAR(times(k, 0), 0.25 * k, 1e-6);
+    const Eigen::MatrixXd frame = base + floats(prim.targets[size_t(k)].at("POSITION"));
+    // The cage deformation at rest reproduces the mesh to ~1e-4 (see the test above).
+    EXPECT_LT((frame - twist_about_z(base, 1.2 * 0.25 * k)).cwiseAbs().maxCoeff(), 3e-4) << "frame " << k;
+  }
+  EXPECT_GT((base + floats(prim.targets[4].at("POSITION")) - base).cwiseAbs().maxCoeff(), 0.05) << "the mesh moves";
+  const cw_test::CommandResult v =
+      cw_test::run_command("node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js' '" + glb.string() + "'");
+  EXPECT_EQ(v.status, 0) << v.output;
+
+  // Bad input: a mesh extension, or nothing keyed, is one clear error and no file.
+  std::ostringstream b1;
+  b1 << "add-deformer twist k=0.5\nkey-param 0 k 0\nexport-animation " << bad.string() << "\nquit\n";
+  EXPECT_NE(run_script(scene_path, b1.str(), err), 0);
+  EXPECT_NE(err.find("animation export writes .glb or .gltf"), std::string::npos) << err;
+  std::ostringstream b2;
+  b2 << "export-animation " << glb.string() << "x.glb\nquit\n";
+  EXPECT_NE(run_script(scene_path, b2.str(), err), 0);
+  EXPECT_NE(err.find("no keys"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(bad));
 }
