@@ -52,13 +52,27 @@ void Editor::key_param(int entry, const std::string& field, double t) {
   if (entry < 0 || entry >= int(document["deformers"].size()))
     throw Error("key-param: deformer " + std::to_string(entry) + " does not exist");
   const nlohmann::json& e = document["deformers"][size_t(entry)];
-  if (!e.contains(field) || !e[field].is_number())
-    throw Error("key-param: deformer " + std::to_string(entry) + " has no numeric field '" + field + "'");
+  // A number (twist k, bend rate, ...) or control points as [[x, y, z], ...] (a lattice's "points",
+  // a polyline's "posed"): both are keyed and interpolated as matrices.
+  Eigen::MatrixXd value;
+  if (e.contains(field) && e[field].is_number()) {
+    value = Eigen::MatrixXd::Constant(1, 1, e[field].get<double>());
+  } else if (e.contains(field) && e[field].is_array() && !e[field].empty()) {
+    value.resize(Eigen::Index(e[field].size()), 3);
+    for (size_t r = 0; r < e[field].size(); ++r) {
+      const nlohmann::json& p = e[field][r];
+      if (!p.is_array() || p.size() != 3) throw Error("key-param: field '" + field + "' is not a list of [x, y, z] points");
+      for (int c = 0; c < 3; ++c) value(Eigen::Index(r), c) = p[size_t(c)].get<double>();
+    }
+  } else {
+    throw Error("key-param: deformer " + std::to_string(entry) + " has no numeric or point field '" + field + "'");
+  }
   auto params = scene_.timeline.params;
   const std::string name = std::to_string(entry) + "." + field;
   KeyframeTrack track = params.count(name) ? params[name] : KeyframeTrack("stack_keys." + name);
-  Eigen::MatrixXd value(1, 1);
-  value(0, 0) = e[field].get<double>();
+  if (!track.empty() && (track.rows() != value.rows() || track.cols() != value.cols()))
+    throw Error("key-param: '" + name + "' was keyed with " + std::to_string(track.rows()) + " x " +
+                std::to_string(track.cols()) + " values, now it has " + std::to_string(value.rows()) + " x 3");
   params[name] = with_key(track, t, value);
   execute(make_set_keys(scene_, scene_.timeline.pose, params, "Key " + e.value("type", "") + " " + field));
 }

@@ -386,6 +386,9 @@ void Editor::draw_deformer_panel() {
           tool_ = Tool::Lattice;
         }
         ImGui::SameLine();
+        if (ImGui::Button("Key points"))  // the timeline interpolates the points between keys
+          attempt([&] { key_param(i, "points", scene_.timeline.time); });
+        ImGui::SameLine();
         if (ImGui::Button("Reset points"))
           attempt([&] {
             const Lattice lattice = lattice_of_entry(e, "lattice");

@@ -128,7 +128,11 @@ static void read_timeline(const SceneReader& r, const json& doc, Scene& scene) {
       for (const json& key : it.value()) {
         if (!key.is_object() || !key.contains("time") || !key.contains("value"))
           r.fail("stack_keys." + it.key() + ": expected {\"time\": t, \"value\": v} keys");
-        track.add_scalar_key(r.number(key["time"], "stack_keys time"), r.number(key["value"], "stack_keys value"));
+        const double t = r.number(key["time"], "stack_keys time");
+        if (key["value"].is_array())  // control points: a lattice's "points", a polyline's "posed"
+          track.add_key(t, r.points(key["value"], "stack_keys." + it.key() + " value"));
+        else
+          track.add_scalar_key(t, r.number(key["value"], "stack_keys value"));
       }
       try {
         track.validate();
@@ -342,7 +346,10 @@ std::string scene_to_json(const Scene& scene, const std::string& scene_path) {
     json sk = json::object();
     for (const auto& [name, track] : tl.params) {
       json keys = json::array();
-      for (const Keyframe& k : track.keys()) keys.push_back({{"time", k.time}, {"value", k.value(0, 0)}});
+      for (const Keyframe& k : track.keys()) {
+        const bool scalar = k.value.rows() == 1 && k.value.cols() == 1;
+        keys.push_back({{"time", k.time}, {"value", scalar ? json(k.value(0, 0)) : points_json(k.value)}});
+      }
       sk[name] = keys;
     }
     doc["stack_keys"] = sk;
@@ -414,9 +421,14 @@ bool apply_timeline(Scene& scene) {
       const int entry = std::atoi(name.substr(0, dot).c_str());
       const std::string field = name.substr(dot + 1);
       if (entry < 0 || entry >= int(list.size())) continue;
-      const double value = track.evaluate_scalar(tl.time, tl.loop);
       json& e = list[size_t(entry)];
-      if (!e.contains(field) || !e[field].is_number() || e[field].get<double>() != value) {
+      json value;
+      if (track.rows() == 1 && track.cols() == 1) {
+        value = track.evaluate_scalar(tl.time, tl.loop);
+      } else {  // keyed control points (#points x 3)
+        value = points_json(track.evaluate(tl.time, tl.loop));
+      }
+      if (!e.contains(field) || e[field] != value) {
         e[field] = value;
         stack_changed = true;
       }

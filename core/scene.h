@@ -42,7 +42,7 @@ struct SceneTimeline {
   double fps = 24.0;
   bool loop = false;
   KeyframeTrack pose{"animation.cage_pose"};
-  std::map<std::string, KeyframeTrack> params;  // "ENTRY.FIELD" -> 1x1 keys
+  std::map<std::string, KeyframeTrack> params;  // "ENTRY.FIELD" -> 1x1 keys, or #points x 3 for points
   std::string other_animation;                  // the loaded "animation" JSON text ("" = none)
   bool has_keys() const;
   double end_time() const;  // latest key of any track (0 without keys)

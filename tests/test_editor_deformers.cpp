@@ -524,3 +524,40 @@ TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
   EXPECT_NE(err.find("no keys"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(bad));
 }
+
+// Lattice points on the timeline: keyed at 0 and 1, the lattice at t = 0.5 has the mean points, and
+// since a lattice is linear in its points the mesh there is the mean of the two keyed meshes. The
+// keys survive a scene save (stack_keys "0.points": one [x, y, z] per point and key).
+TEST_F(EditorDeformers, ScriptedLatticePointKeysInterpolate) {
+  ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  const fs::path a = dir / "t0.obj", b = dir / "t1.obj", mid = dir / "mid.obj", saved = dir / "keys.json";
+  std::ostringstream s;
+  s << "add-deformer lattice dims=3,3,4 interpolation=bernstein\n"
+    << "key-param 0 points 0\n"
+    << "move-lattice-point 0 30 0.15 -0.1 0.05\n"
+    << "key-param 0 points 1\n"
+    << "time 0\nexport " << a.string() << "\n"
+    << "time 1\nexport " << b.string() << "\n"
+    << "time 0.5\nexport " << mid.string() << "\n"
+    << "save-scene " << saved.string() << "\n"
+    << "quit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+  const Eigen::MatrixXd A = cw::load_mesh(a.string()).V, B = cw::load_mesh(b.string()).V, M = cw::load_mesh(mid.string()).V;
+  EXPECT_GT((B - A).cwiseAbs().maxCoeff(), 1e-2) << "the keyed drag moves the mesh";
+  EXPECT_LT((M - 0.5 * (A + B)).cwiseAbs().maxCoeff(), 1e-5);
+  const json doc = json::parse(cw_test::read_text(saved));
+  ASSERT_TRUE(doc.contains("stack_keys")) << doc.dump();
+  const json& keys = doc["stack_keys"]["0.points"];
+  ASSERT_EQ(keys.size(), 2u);
+  EXPECT_EQ(keys[1]["value"].size(), 36u);
+  // Reloaded, the timeline evaluates the same mean at t = 0.5.
+  cw::Scene loaded = cw::load_scene(saved.string());
+  ASSERT_EQ(loaded.timeline.params.count("0.points"), 1u);
+  loaded.timeline.time = 0.5;
+  cw::apply_timeline(loaded);
+  cw::bind_scene(loaded);
+  const Eigen::MatrixXd again = loaded.stack->apply(loaded.binding->deform(loaded.posed_cage), loaded.mesh->F);
+  EXPECT_LT((again - M).cwiseAbs().maxCoeff(), 1e-5);
+}
