@@ -212,17 +212,24 @@ bool Editor::begin_tool_drag(const glm::vec2& mouse) {
 void Editor::draw_pick_panel() {
   if (!ImGui::CollapsingHeader("Tools", ImGuiTreeNodeFlags_DefaultOpen)) return;
   int tool = int(tool_);
+  // Radio buttons flow onto a new line when the panel is too narrow for the next one.
+  auto next = [](const char* label) {
+    const ImGuiStyle& st = ImGui::GetStyle();
+    const float width = ImGui::GetFrameHeight() + st.ItemInnerSpacing.x + ImGui::CalcTextSize(label).x;
+    ImGui::SameLine();
+    if (ImGui::GetContentRegionAvail().x < width) ImGui::NewLine();
+  };
   // Cage and Skin are the two control sources; only one is there to edit (app/editor_skin.h).
   ImGui::BeginDisabled(skin_.present());
   ImGui::RadioButton("Cage", &tool, int(Tool::Cage));
   ImGui::EndDisabled();
-  ImGui::SameLine();
+  next("Skin");
   ImGui::BeginDisabled(!skin_.present());
   ImGui::RadioButton("Skin", &tool, int(Tool::Skin));
   ImGui::EndDisabled();
-  ImGui::SameLine();
+  next("Pick & pull");
   ImGui::RadioButton("Pick & pull", &tool, int(Tool::Pull));
-  ImGui::SameLine();
+  next("Lattice");
   ImGui::BeginDisabled(lattice_entry_ < 0);
   ImGui::RadioButton("Lattice", &tool, int(Tool::Lattice));
   ImGui::EndDisabled();
