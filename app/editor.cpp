@@ -750,6 +750,8 @@ void Editor::frame() {
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // The 3D view fills the window left of the inspector, from the bottom edge to the menu bar
   // (GL's viewport origin is bottom-left); the status bar overlays its bottom strip.
+  // Aliased but about twice as fast on software GL while something is being dragged; smooth when still.
+  renderer_.set_multisample(drag_ == Drag::None);
   if (comparing()) draw_comparison(sx, sy);
   else renderer_.draw(camera_, std::max(1, int(view_w_ * sx)), std::max(1, int(view_h_ * sy)));
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());

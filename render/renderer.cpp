@@ -263,6 +263,7 @@ struct Renderer::Impl {
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0, resolve_fbo = 0, resolve_color = 0;
   int target_width = 0, target_height = 0, target_samples = 0;
   int offscreen_samples = 4;
+  bool multisample = true;  // GL_MULTISAMPLE while drawing (set_multisample)
   bool mesh_closed = false;
 
   PassTimer timer;
@@ -608,6 +609,8 @@ struct Renderer::Impl {
   // Into the sub-rectangle (x, y, width, height) of the bound framebuffer (GL pixels, origin bottom-left);
   // `scissored` keeps the clear and every draw inside it (side-by-side views).
   void draw(const Camera& camera, int x, int y, int width, int height, bool scissored) {
+    if (multisample) glEnable(GL_MULTISAMPLE);
+    else glDisable(GL_MULTISAMPLE);
     pass_times = PassTimes{};
     update_deformation();
     update_handle_states();
@@ -713,6 +716,7 @@ struct Renderer::Impl {
     glDepthMask(GL_TRUE);
     glDepthFunc(GL_LESS);
     glDisable(GL_BLEND);
+    glEnable(GL_MULTISAMPLE);  // GL's default, for whatever draws next (ImGui)
     glBindVertexArray(0);
     glUseProgram(0);
     gl::check_error("drawing");
@@ -816,6 +820,8 @@ void Renderer::set_deformed_positions(const Eigen::MatrixXd& V) {
   if (!r.identity_bound) r.bind_identity();
   r.upload_controls(V);
 }
+
+void Renderer::set_multisample(bool on) { impl_->multisample = on; }
 
 void Renderer::set_offscreen_samples(int samples) {
   impl_->offscreen_samples = std::clamp(samples, 0, 16);
@@ -939,7 +945,6 @@ Image Renderer::render_image(const Camera& camera, int width, int height) {
   auto& r = *impl_;
   r.ensure_target(width, height);
   glBindFramebuffer(GL_FRAMEBUFFER, r.msaa_fbo);
-  glEnable(GL_MULTISAMPLE);
   r.draw(camera, width, height);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, r.msaa_fbo);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, r.resolve_fbo);

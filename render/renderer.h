@@ -126,6 +126,10 @@ class Renderer {
   Image render_image(const Camera& camera, int width, int height);
   // MSAA samples of the internal framebuffer (default 4, clamped to the GPU's maximum; 0 = none).
   void set_offscreen_samples(int samples);
+  // Multisample rasterisation when drawing into a multisampled framebuffer (default on). Off, every
+  // pixel is covered and shaded once (aliased edges), which halves the raster cost on llvmpipe: the
+  // editor turns it off while a drag is live and back on for the still frame.
+  void set_multisample(bool on);
   // True when every triangle edge is shared with its opposite (closed, consistently oriented).
   bool mesh_is_closed() const;
   // render_image without the read-back: draws into the internal framebuffer only (benchmarks,

@@ -180,6 +180,24 @@ TEST_F(RenderImage, WireframeOverlayDarkensEdges) {
   EXPECT_GT(d.differing_fraction, 0.05);
 }
 
+// Multisample rasterisation off (the editor's drag frames) on the 4x target renders what a target
+// without MSAA renders, and differs from the antialiased image only along edges.
+TEST_F(RenderImage, MultisampleOffMatchesNoMsaaAndOnlyEdgesDiffer) {
+  const cw::Image smooth = renderer_->render_image(camera_, kSize, kSize);
+  renderer_->set_multisample(false);
+  const cw::Image aliased = renderer_->render_image(camera_, kSize, kSize);
+  renderer_->set_multisample(true);
+  renderer_->set_offscreen_samples(0);
+  const cw::Image single = renderer_->render_image(camera_, kSize, kSize);
+  renderer_->set_offscreen_samples(4);
+  EXPECT_LT(cw::compare_images(aliased, single, 2).differing_fraction, 0.002);
+  const cw::ImageDifference edges = cw::compare_images(smooth, aliased, 8);
+  EXPECT_GT(edges.differing_fraction, 0.0) << "antialiasing changes edge pixels";
+  EXPECT_LT(edges.differing_fraction, 0.15) << "and nothing else";
+  EXPECT_EQ(cw::compare_images(smooth, renderer_->render_image(camera_, kSize, kSize), 0).differing_fraction, 0.0)
+      << "back on, the image is the antialiased one again";
+}
+
 TEST(RenderPng, RoundTripAndErrors) {
   cw::Image img;
   img.width = 7;

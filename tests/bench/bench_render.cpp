@@ -121,26 +121,31 @@ void BM_Drag100kVertices(benchmark::State& state) {
   Fixture& f = gl();
   const int K = static_cast<int>(state.range(0));
   f.renderer.set_offscreen_samples(static_cast<int>(state.range(1)));
+  const bool multisample = state.range(2) != 0;  // off = the editor's drag frames on a 4x target
+  f.renderer.set_multisample(multisample);
   f.renderer.set_mesh(mesh);
   f.renderer.set_cage(cage.V, cage.F);
   setup_view(f, cage.V);
+  const std::string msaa = ", msaa " + std::to_string(state.range(1)) + (multisample ? "" : " (multisample off)");
   if (K == 1) {  // identity path: CPU-deformed positions uploaded as C
     f.renderer.set_deformed_positions(mesh.V);
     drag_loop(state, f, mesh.V, true);
-    state.SetLabel("identity (K=1, C = positions), msaa " + std::to_string(state.range(1)));
+    state.SetLabel("identity (K=1, C = positions)" + msaa);
   } else {
     f.renderer.set_weights(nearest_weights(mesh.V, cage.V, K));
     drag_loop(state, f, cage.V, false);
-    state.SetLabel("top-" + std::to_string(K) + ", msaa " + std::to_string(state.range(1)));
+    state.SetLabel("top-" + std::to_string(K) + msaa);
   }
+  f.renderer.set_multisample(true);
 }
-// Args: {K (1 = identity path), MSAA samples}
+// Args: {K (1 = identity path), MSAA samples, multisample rasterisation on}
 BENCHMARK(BM_Drag100kVertices)
-    ->Args({1, 4})
-    ->Args({16, 4})
-    ->Args({16, 2})
-    ->Args({16, 0})
-    ->Args({8, 0})
+    ->Args({1, 4, 1})
+    ->Args({16, 4, 1})
+    ->Args({16, 4, 0})
+    ->Args({16, 2, 1})
+    ->Args({16, 0, 1})
+    ->Args({8, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
