@@ -107,16 +107,37 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
     const Eigen::MatrixXd P = lattice.rest_points();
     for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
     entry["points"] = points;
+  } else if (type == "polyline") {
+    // A straight polyline through the middle of the mesh along its longest side, `count` points
+    // (default 5), posed = rest; dragging its points bends the mesh.
+    int count = 5;
+    if (params.contains("count")) {
+      if (!params["count"].is_number()) throw Error("polyline count: expected a number");
+      count = int(params["count"].get<double>());
+    }
+    if (count < 2 || count > 64) throw Error("polyline count must be 2 to 64, got " + std::to_string(count));
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (half[a] > half[axis]) axis = a;
+    json rest = json::array();
+    for (int i = 0; i < count; ++i) {
+      Eigen::Vector3d p = centre;
+      p[axis] = lo[axis] + (hi[axis] - lo[axis]) * i / (count - 1);
+      rest.push_back(vec3_json(p));
+    }
+    entry["rest"] = rest;
+    entry["posed"] = rest;
   } else if (type == "pick") {
     entry["vertex"] = 0;
     entry["n"] = 4;
     entry["k"] = 1.0;
     entry["delta"] = vec3_json(Eigen::Vector3d::Zero());
   } else {
-    throw Error("add-deformer: unknown type '" + type + "' (twist, taper, bend, lattice, pick)");
+    throw Error("add-deformer: unknown type '" + type + "' (twist, taper, bend, lattice, polyline, pick)");
   }
   for (auto it = params.begin(); it != params.end(); ++it) {
     if (type == "lattice" && (it.key() == "dims" || it.key() == "interpolation")) continue;
+    if (type == "polyline" && it.key() == "count") continue;
     entry[it.key()] = it.value();
   }
   json document = stack_document(scene);
@@ -204,19 +225,33 @@ Eigen::MatrixXd lattice_points_of_entry(const json& entry, const Lattice& lattic
   return P;
 }
 
+Eigen::MatrixXd control_points_of_entry(const json& entry, const std::string& where, std::array<int, 3>* dims) {
+  if (entry.value("type", "") == "polyline") {
+    const json& p = entry.at("posed");
+    Eigen::MatrixXd P(Eigen::Index(p.size()), 3);
+    for (size_t i = 0; i < p.size(); ++i)
+      for (int a = 0; a < 3; ++a) P(Eigen::Index(i), a) = p[i][size_t(a)].get<double>();
+    if (dims) *dims = {1, 1, int(P.rows())};  // a chain
+    return P;
+  }
+  const Lattice lattice = lattice_of_entry(entry, where);
+  if (dims) *dims = lattice.dims;
+  return lattice_points_of_entry(entry, lattice);
+}
+
 std::shared_ptr<const DeformerStack> move_lattice_point(const Scene& scene, int index, int point,
                                                         const Eigen::Vector3d& delta) {
   json document = stack_document(scene);
   json& entry = entry_at(document, index);
-  const Lattice lattice = lattice_of_entry(entry, "deformer " + std::to_string(index));
-  Eigen::MatrixXd P = lattice_points_of_entry(entry, lattice);
+  const bool polyline = entry.value("type", "") == "polyline";
+  Eigen::MatrixXd P = control_points_of_entry(entry, "deformer " + std::to_string(index), nullptr);
   if (point < 0 || point >= P.rows())
-    throw Error("lattice point " + std::to_string(point) + " does not exist (the lattice has " +
-                std::to_string(P.rows()) + " points)");
+    throw Error(std::string(polyline ? "polyline" : "lattice") + " point " + std::to_string(point) +
+                " does not exist (it has " + std::to_string(P.rows()) + " points)");
   P.row(point) += delta.transpose();
   json points = json::array();
   for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
-  entry["points"] = points;
+  entry[polyline ? "posed" : "points"] = points;
   return stack_from_document(scene, document);
 }
 

@@ -4,7 +4,7 @@
 // entry and parses the result into a new DeformerStack (copy-on-write), which a SetStack command then
 // installs, so undo/redo is the History's. Every function validates the new stack against the scene's
 // mesh (DeformerStack::apply) and throws cw::Error with the problem before anything changes.
-//   add_deformer:  twist | taper | bend | lattice | pick with defaults fitted to the current deformed
+//   add_deformer:  twist | taper | bend | lattice | polyline | pick with defaults fitted to the current deformed
 //                  mesh, then `params` (a JSON object) overriding fields.
 //   set_param:     one field of entry `index`.
 //   Lattices are created frozen in space ("fit": "box" with the fitted origin/size and explicit
@@ -42,7 +42,10 @@ nlohmann::json parse_param_value(const std::string& text);
 // Lattice entry `index` ("lattice" with "fit": "box"): the Lattice it describes and its posed points.
 Lattice lattice_of_entry(const nlohmann::json& entry, const std::string& where);
 Eigen::MatrixXd lattice_points_of_entry(const nlohmann::json& entry, const Lattice& lattice);
-// Entry `index` with lattice point `point` moved by `delta`.
+// The draggable points of a lattice entry (its posed points, *dims = lattice dims) or of a polyline
+// entry (its "posed" points, *dims = {1, 1, count}: a chain). Throws for other entries.
+Eigen::MatrixXd control_points_of_entry(const nlohmann::json& entry, const std::string& where, std::array<int, 3>* dims);
+// Entry `index` with lattice (or polyline) point `point` moved by `delta`.
 std::shared_ptr<const DeformerStack> move_lattice_point(const Scene& scene, int index, int point,
                                                         const Eigen::Vector3d& delta);
 

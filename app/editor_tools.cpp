@@ -148,14 +148,12 @@ Eigen::VectorXd Editor::falloff_values() const {
 }
 
 bool Editor::lattice_points(int entry, Eigen::MatrixXd& points, std::array<int, 3>& dims) const {
-  if (!scene_.stack || entry < 0 || entry >= scene_.stack->size() || scene_.stack->type(entry) != "lattice")
-    return false;
+  if (!scene_.stack || entry < 0 || entry >= scene_.stack->size()) return false;
+  const std::string type = scene_.stack->type(entry);
+  if (type != "lattice" && type != "polyline") return false;
   try {
     const json document = stack_document(scene_);
-    const json& e = document["deformers"][size_t(entry)];
-    const Lattice lattice = lattice_of_entry(e, "lattice");
-    points = lattice_points_of_entry(e, lattice);
-    dims = lattice.dims;
+    points = control_points_of_entry(document["deformers"][size_t(entry)], type, &dims);
     return true;
   } catch (const std::exception&) {
     return false;
@@ -229,9 +227,9 @@ void Editor::draw_pick_panel() {
   ImGui::EndDisabled();
   next("Pick & pull");
   ImGui::RadioButton("Pick & pull", &tool, int(Tool::Pull));
-  next("Lattice");
+  next("Points");
   ImGui::BeginDisabled(lattice_entry_ < 0);
-  ImGui::RadioButton("Lattice", &tool, int(Tool::Lattice));
+  ImGui::RadioButton("Points", &tool, int(Tool::Lattice));  // lattice or polyline points
   ImGui::EndDisabled();
   if (tool != int(tool_)) {
     tool_ = Tool(tool);
@@ -276,6 +274,12 @@ void Editor::draw_deformer_panel() {
     ImGui::SameLine();
   }
   if (ImGui::Button("+ lattice", ImVec2(w, 0))) ImGui::OpenPopup("new-lattice");
+  if (ImGui::Button("+ polyline", ImVec2(w, 0)))
+    attempt([&] {
+      execute_stack(add_deformer(scene_, "polyline"), "Add polyline");
+      lattice_entry_ = scene_.stack->size() - 1;  // its points are dragged like lattice points
+      tool_ = Tool::Lattice;
+    });
   if (ImGui::BeginPopup("new-lattice")) {
     static int dims[3] = {4, 4, 4};
     static int interpolation = 0;
@@ -404,6 +408,18 @@ void Editor::draw_deformer_panel() {
             for (Eigen::Index r = 0; r < P.rows(); ++r) points.push_back(vec3_json(P.row(r).transpose()));
             execute_stack(set_param(scene_, i, "points", points), "Reset lattice");
           });
+      } else if (type == "polyline") {
+        ImGui::TextDisabled("%d points, blend %.2f", int(e["posed"].size()), number_or(e, "blend", 0.25));
+        const bool editing = lattice_entry_ == i && tool_ == Tool::Lattice;
+        if (ImGui::Button(editing ? "Editing points" : "Edit points")) {
+          lattice_entry_ = i;
+          tool_ = Tool::Lattice;
+        }
+        ImGui::SameLine();
+        if (ImGui::Button("Key points")) attempt([&] { key_param(i, "posed", scene_.timeline.time); });
+        ImGui::SameLine();
+        if (ImGui::Button("Reset points"))
+          attempt([&] { execute_stack(set_param(scene_, i, "posed", e["rest"]), "Reset polyline"); });
       } else if (type == "pick") {
         ImGui::TextDisabled("vertex %d, n %d, k %.2f", e.value("vertex", 0), e.value("n", 4), number_or(e, "k", 1.0));
       }
@@ -473,7 +489,7 @@ void Editor::run_deformer_script_command(const ScriptCommand& c) {
       params[args[k].substr(0, eq)] = parse_param_value(args[k].substr(eq + 1));
     }
     execute_stack(add_deformer(scene_, args.at(0), params), "Add " + args[0]);
-    if (args[0] == "lattice") {
+    if (args[0] == "lattice" || args[0] == "polyline") {  // its points are dragged with the Points tool
       lattice_entry_ = stack_size() - 1;
       tool_ = Tool::Lattice;
     }
@@ -532,7 +548,7 @@ void Editor::run_deformer_script_command(const ScriptCommand& c) {
   } else if (v == "move-lattice-point") {
     const int entry = n.size() > 4 ? int(n[0]) : lattice_entry_;
     const size_t o = n.size() > 4 ? 1 : 0;
-    if (entry < 0) throw Error("move-lattice-point: no lattice (add-deformer lattice)");
+    if (entry < 0) throw Error("move-lattice-point: no lattice or polyline (add-deformer lattice|polyline)");
     const Eigen::Vector3d step = Eigen::Vector3d(n[o + 1], n[o + 2], n[o + 3]) / 4.0;
     lattice_point_ = int(n[o]);
     for (int k = 0; k < 4; ++k) move_lattice_point(entry, int(n[o]), step, true);

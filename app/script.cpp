@@ -51,7 +51,7 @@ const std::map<std::string, Signature>& signatures() {
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},
       {"expect-selected", {Args::Ints, 1, 1, "expect-selected N"}},
       {"check-gpu", {Args::None, 0, 0, "check-gpu"}},
-      {"add-deformer", {Args::Text, 0, 0, "add-deformer twist|taper|bend|lattice [KEY=VALUE ...]"}},
+      {"add-deformer", {Args::Text, 0, 0, "add-deformer twist|taper|bend|lattice|polyline [KEY=VALUE ...]"}},
       {"set-param", {Args::Text, 0, 0, "set-param INDEX KEY VALUE"}},
       {"toggle-deformer", {Args::Ints, 1, 1, "toggle-deformer INDEX"}},
       {"move-deformer", {Args::Ints, 2, 2, "move-deformer FROM TO"}},

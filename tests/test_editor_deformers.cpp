@@ -26,6 +26,7 @@
 #include "core/error.h"
 #include "core/ffd_lattice.h"
 #include "core/mesh_io.h"
+#include "core/polyline_deformer.h"
 #include "core/resources.h"
 #include "core/scene.h"
 
@@ -560,4 +561,57 @@ TEST_F(EditorDeformers, ScriptedLatticePointKeysInterpolate) {
   cw::bind_scene(loaded);
   const Eigen::MatrixXd again = loaded.stack->apply(loaded.binding->deform(loaded.posed_cage), loaded.mesh->F);
   EXPECT_LT((again - M).cwiseAbs().maxCoeff(), 1e-5);
+}
+
+// The polyline deformer in the editor: added along the mesh's longest side, its points dragged with
+// the Points tool; the export equals cw::bind_polyline on the positions the polyline receives, the
+// mesh bends without tearing (neighbouring vertices stay close), and undo restores the rest mesh.
+TEST_F(EditorDeformers, ScriptedPolylineBendMatchesBindPolyline) {
+  ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  const fs::path bent = dir / "bent.obj", undone = dir / "undone.obj", saved = dir / "polyline.json";
+  std::ostringstream s;
+  s << "add-deformer polyline count=5\n"
+    << "move-lattice-point 0 4 0.3 0.1 0\n"
+    << "move-lattice-point 0 3 0.1 0 0\n"
+    << "export " << bent.string() << "\n"
+    << "save-scene " << saved.string() << "\n"
+    << "undo\nundo\n"
+    << "export " << undone.string() << "\n"
+    << "quit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  const Eigen::MatrixXd input = scene.binding->deform(scene.posed_cage);  // what the stack receives
+  const json doc = json::parse(cw_test::read_text(saved));
+  const json& entry = doc["stack"]["deformers"][0];
+  ASSERT_EQ(entry["type"], "polyline");
+  auto points = [](const json& p) {
+    Eigen::MatrixXd P(Eigen::Index(p.size()), 3);
+    for (size_t i = 0; i < p.size(); ++i)
+      for (int a = 0; a < 3; ++a) P(Eigen::Index(i), a) = p[i][size_t(a)].get<double>();
+    return P;
+  };
+  const Eigen::MatrixXd rest = points(entry["rest"]), posed = points(entry["posed"]);
+  ASSERT_EQ(rest.rows(), 5);
+  // Along the bar's long axis (z, from -1 to 1), through its middle.
+  EXPECT_NEAR(rest(0, 2), input.col(2).minCoeff(), 1e-6);
+  EXPECT_NEAR(rest(4, 2), input.col(2).maxCoeff(), 1e-6);
+  EXPECT_NEAR(posed(4, 0) - rest(4, 0), 0.3, 1e-9);
+  const Eigen::MatrixXd expected = cw::bind_polyline(input, rest).deform(posed);
+  const cw::Mesh got = cw::load_mesh(bent.string());
+  EXPECT_LT((got.V - expected).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_GT((got.V - input).cwiseAbs().maxCoeff(), 0.1) << "the mesh bends";
+  // No tearing: no mesh edge is stretched much more than the largest rest edge times the bend.
+  double rest_max = 0, bent_max = 0;
+  for (const auto& f : got.F)
+    for (size_t c = 0; c < f.size(); ++c) {
+      const int a = f[c], b = f[(c + 1) % f.size()];
+      rest_max = std::max(rest_max, (input.row(a) - input.row(b)).norm());
+      bent_max = std::max(bent_max, (got.V.row(a) - got.V.row(b)).norm());
+    }
+  EXPECT_LT(bent_max, 2.0 * rest_max);
+  EXPECT_LT((cw::load_mesh(undone.string()).V - input).cwiseAbs().maxCoeff(), 1e-5);
 }
