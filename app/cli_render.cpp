@@ -57,7 +57,7 @@ const char* const kUsage =
     "                      mvc (default), hc, gc, bary, mvc2d\n"
     "  --stack STACK.json  deformer stack applied after the cage (replaces a scene's \"stack\")\n"
     "  --frames A:B        render animation frames A..B (inclusive, 0-based; A alone = one frame);\n"
-    "                      like export-anim, frames show the animation only (no deformer stack)\n"
+    "                      like export-anim: the scene's animation, then its deformer stack with its keys\n"
     "  --fps N             frames per second of the animation (overrides animation.fps; > 0)\n"
     "  --no-cage           do not draw the cage wireframe and handles\n"
     "  --no-grid           do not draw the ground grid\n"
@@ -223,8 +223,8 @@ int run_render(int argc, char** argv) {
   if (animated) check_frame_pattern(args.output);
   else if (args.fps > 0) throw Error("--fps", "goes with --frames A:B (rendering animation frames)");
   if (animated && !args.stack.empty())
-    throw Error("--stack", "does not apply to animation frames (like export-anim, frames follow the scene's "
-                           "\"animation\" section only; key deformers there)");
+    throw Error("--stack", "does not apply to animation frames (like export-anim, frames use the scene's own "
+                           "\"stack\" and its \"stack_keys\")");
   {
     // Fail before binding/rendering when the result could not be written anyway.
     std::error_code ec;

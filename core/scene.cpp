@@ -401,6 +401,34 @@ KeyframeTrack without_key(const KeyframeTrack& track, double t) {
   return out;
 }
 
+std::shared_ptr<const DeformerStack> stack_at(const std::shared_ptr<const DeformerStack>& stack,
+                                              const std::map<std::string, KeyframeTrack>& params, double t, bool loop) {
+  if (params.empty() || !stack) return stack;
+  json doc = json::parse(stack->to_json_text());
+  json& list = doc["deformers"];
+  bool stack_changed = false;
+  for (const auto& [name, track] : params) {
+    const auto dot = name.find('.');
+    if (track.empty() || dot == std::string::npos) continue;
+    const int entry = std::atoi(name.substr(0, dot).c_str());
+    const std::string field = name.substr(dot + 1);
+    if (entry < 0 || entry >= int(list.size())) continue;
+    json& e = list[size_t(entry)];
+    json value;
+    if (track.rows() == 1 && track.cols() == 1) {
+      value = track.evaluate_scalar(t, loop);
+    } else {  // keyed control points (#points x 3)
+      value = points_json(track.evaluate(t, loop));
+    }
+    if (!e.contains(field) || e[field] != value) {
+      e[field] = value;
+      stack_changed = true;
+    }
+  }
+  if (!stack_changed) return stack;
+  return std::make_shared<const DeformerStack>(DeformerStack::parse(doc.dump(), stack->path()));
+}
+
 bool apply_timeline(Scene& scene) {
   const SceneTimeline& tl = scene.timeline;
   bool changed = false;
@@ -412,29 +440,9 @@ bool apply_timeline(Scene& scene) {
     }
   }
   if (!tl.params.empty() && scene.stack) {
-    json doc = json::parse(scene.stack->to_json_text());
-    json& list = doc["deformers"];
-    bool stack_changed = false;
-    for (const auto& [name, track] : tl.params) {
-      const auto dot = name.find('.');
-      if (track.empty() || dot == std::string::npos) continue;
-      const int entry = std::atoi(name.substr(0, dot).c_str());
-      const std::string field = name.substr(dot + 1);
-      if (entry < 0 || entry >= int(list.size())) continue;
-      json& e = list[size_t(entry)];
-      json value;
-      if (track.rows() == 1 && track.cols() == 1) {
-        value = track.evaluate_scalar(tl.time, tl.loop);
-      } else {  // keyed control points (#points x 3)
-        value = points_json(track.evaluate(tl.time, tl.loop));
-      }
-      if (!e.contains(field) || e[field] != value) {
-        e[field] = value;
-        stack_changed = true;
-      }
-    }
-    if (stack_changed) {
-      scene.stack = std::make_shared<const DeformerStack>(DeformerStack::parse(doc.dump(), scene.stack->path()));
+    std::shared_ptr<const DeformerStack> keyed = stack_at(scene.stack, tl.params, tl.time, tl.loop);
+    if (keyed != scene.stack) {
+      scene.stack = std::move(keyed);
       changed = true;
     }
   }

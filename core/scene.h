@@ -114,6 +114,10 @@ void save_scene(const Scene& scene, const std::string& path);
 // a wrong shape for the current cage, or naming a missing stack entry, are skipped). Returns true when
 // something changed. Throws cw::Error when a keyed value makes the stack invalid.
 bool apply_timeline(Scene& scene);
+// `stack` with the keyed fields of `params` ("ENTRY.FIELD" tracks, as SceneTimeline::params) set to
+// their values at time t; the same pointer when nothing changes.
+std::shared_ptr<const DeformerStack> stack_at(const std::shared_ptr<const DeformerStack>& stack,
+                                              const std::map<std::string, KeyframeTrack>& params, double t, bool loop);
 
 // Synchronous bind of the scene's mesh to its cage with its method (the editor binds on a worker
 // thread; scripts and tests use this). Sets binding and binding_inputs; throws cw::Error on failure

@@ -345,6 +345,12 @@ SceneAnimation parse_with(const json& doc, const Scene& scene, const Reader& r) 
     if (!anim.tool_path.rotation.empty()) add(anim.tool_path.rotation);
   }
   if (anim.skeleton) add(anim.skeleton->pose);
+  if (scene.stack && scene.stack->size() > 0) {
+    anim.stack = scene.stack;
+    anim.stack_keys = scene.timeline.params;
+    for (const auto& [name, track] : anim.stack_keys)
+      if (!track.empty()) add(track);
+  }
   if (anim.timeline.tracks().empty()) r.fail(A, "has nothing to animate");
   anim.timeline.fit_range_to_tracks();
   const double start = a.contains("start") ? r.number(a["start"], A + ".start") : anim.timeline.start();
@@ -403,11 +409,11 @@ std::vector<Eigen::Quaterniond> SkeletonAnimation::at(double t, bool loop) const
 }
 
 bool SceneAnimation::skeleton_only() const {
-  return skeleton && !cage_pose && !lattice && !object_path && deformers.empty() && !tool;
+  return skeleton && !cage_pose && !lattice && !object_path && deformers.empty() && !tool && !stack;
 }
 
 bool SceneAnimation::cage_pose_only() const {
-  return cage_pose && !skeleton && !lattice && !object_path && deformers.empty() && !tool;
+  return cage_pose && !skeleton && !lattice && !object_path && deformers.empty() && !tool && !stack;
 }
 
 void SceneAnimation::bind(Scene& scene) {
@@ -415,6 +421,7 @@ void SceneAnimation::bind(Scene& scene) {
   if ((skeleton ? 1 : 0) + (cage_pose ? 1 : 0) + (lattice ? 1 : 0) > 1)
     throw Error(source, "animation: use only one of skeleton, cage_pose and lattice");
   rest_ = scene.mesh->V;
+  mesh_ = scene.mesh;
   rest_cage_ = scene.has_cage() ? scene.cage->V : Eigen::MatrixXd();
   // Bind once; controls per frame.
   lbs_W_.reset();
@@ -436,6 +443,7 @@ Eigen::MatrixXd SceneAnimation::positions_at(double t) const {
   if (object_path) P = transform_points(P, object_path->at(t, loop));
   for (const auto& g : deformers) P = g.apply(P, t, loop);
   if (tool) P = tool->apply(P, tool_path.at(t, loop));
+  if (stack) P = stack_at(stack, stack_keys, t, loop)->apply(P, mesh_->F);
   return P;
 }
 

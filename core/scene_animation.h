@@ -64,6 +64,10 @@ struct SceneAnimation {
   std::optional<LatticeTool> tool;
   RigidPath tool_path;
   std::optional<SkeletonAnimation> skeleton;
+  // The scene's deformer stack (its "stack" field) with the editor's keyed fields ("stack_keys"),
+  // applied last, after every stage above: what the editor shows and exports. Null without a stack.
+  std::shared_ptr<const DeformerStack> stack;
+  std::map<std::string, KeyframeTrack> stack_keys;
   std::string export_mode = "auto";  // auto | morph | skin
 
   // Only a skeleton is animated (export-anim writes a glTF skin then).
@@ -84,6 +88,7 @@ struct SceneAnimation {
 
  private:
   Eigen::MatrixXd rest_;
+  std::shared_ptr<const Mesh> mesh_;  // for the stack's faces
   Eigen::MatrixXd rest_cage_;
   std::shared_ptr<const CageBinding> binding_;
   std::optional<WeightMatrix> lbs_W_;

@@ -471,7 +471,7 @@ TEST_F(EditorDeformers, PickAtRayCastsTheShownMeshAndPullsOneVertexByDelta) {
 TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
   ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
   const std::string scene_path = cw::resource_path("assets/bar_scene.json");
-  const fs::path glb = dir / "twist_anim.glb", bad = dir / "anim.obj";
+  const fs::path glb = dir / "twist_anim.glb", bad = dir / "anim.obj", saved = dir / "keyed.json", cli = dir / "cli.glb";
   std::ostringstream s;
   s << "add-deformer twist k=0 axis=z origin=0,0,0\n"
     << "key-param 0 k 0\n"
@@ -481,15 +481,21 @@ TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
     << "time 0.5\n"
     << "export-animation " << glb.string() << "\n"
     << "expect-time 0.5\n"  // sampling works on a copy: the editor stays where it was
+    << "save-scene " << saved.string() << "\n"
     << "quit\n";
   std::string err;
   ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
 
-  tinygltf::Model model;
+  tinygltf::Model model, cli_model;
   tinygltf::TinyGLTF loader;
   std::string gerr, warn;
   ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &gerr, &warn, glb.string())) << gerr;
-  const auto floats = [&](int accessor) {
+  // `cagewarp export-anim` of the saved scene samples the same animation (the stack and its keys).
+  const cw_test::CommandResult e = cw_test::run_command("'" + std::string(CAGEWARP_BINARY) + "' export-anim '" +
+                                                        saved.string() + "' --fps 4 -o '" + cli.string() + "'");
+  ASSERT_EQ(e.status, 0) << e.output;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&cli_model, &gerr, &warn, cli.string())) << gerr;
+  const auto floats_of = [](const tinygltf::Model& model, int accessor) {
     const tinygltf::Accessor& a = model.accessors.at(size_t(accessor));
     const tinygltf::BufferView& v = model.bufferViews.at(size_t(a.bufferView));
     const float* p = reinterpret_cast<const float*>(model.buffers.at(0).data.data() + v.byteOffset + a.byteOffset);
@@ -499,6 +505,7 @@ TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
       for (int c = 0; c < n; ++c) M(Eigen::Index(i), c) = p[i * n + size_t(c)];
     return M;
   };
+  const auto floats = [&](int accessor) { return floats_of(model, accessor); };
   const auto& prim = model.meshes.at(0).primitives.at(0);
   ASSERT_EQ(prim.targets.size(), 5u);  // t = 0, 0.25, 0.5, 0.75, 1
   const Eigen::MatrixXd base = floats(prim.attributes.at("POSITION"));
@@ -510,6 +517,15 @@ TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
     EXPECT_LT((frame - twist_about_z(base, 1.2 * 0.25 * k)).cwiseAbs().maxCoeff(), 3e-4) << "frame " << k;
   }
   EXPECT_GT((base + floats(prim.targets[4].at("POSITION")) - base).cwiseAbs().maxCoeff(), 0.05) << "the mesh moves";
+  const auto& cli_prim = cli_model.meshes.at(0).primitives.at(0);
+  ASSERT_EQ(cli_prim.targets.size(), prim.targets.size());
+  for (size_t k = 0; k < prim.targets.size(); ++k)
+    EXPECT_LT((floats_of(cli_model, cli_prim.attributes.at("POSITION")) +
+               floats_of(cli_model, cli_prim.targets[k].at("POSITION")) - base - floats(prim.targets[k].at("POSITION")))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              1e-5)
+        << "CLI frame " << k << " = editor frame";
   const cw_test::CommandResult v =
       cw_test::run_command("node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js' '" + glb.string() + "'");
   EXPECT_EQ(v.status, 0) << v.output;
