@@ -162,9 +162,15 @@ void Editor::redo() {
 
 Eigen::MatrixXd Editor::current_positions() const { return positions_of(scene_, skin_); }
 
+Eigen::MatrixXd Editor::stack_input_of(const Scene& scene, const SkinState& skin) const {
+  // The skeleton, while there is one (bound to this mesh), replaces the cage as the control source
+  // (app/editor_skin.h).
+  const bool skinned = skin.present() && skin.binding->mesh == scene.mesh;
+  return skinned ? skinned_positions(skin) : scene.deformed_vertices();
+}
+
 Eigen::MatrixXd Editor::positions_of(const Scene& scene, const SkinState& skin) const {
-  // The skeleton, while there is one, replaces the cage as the control source (app/editor_skin.h).
-  Eigen::MatrixXd V = skin.present() && skin.binding ? skinned_positions(skin) : scene.deformed_vertices();
+  Eigen::MatrixXd V = stack_input_of(scene, skin);
   if (scene.stack && scene.stack->size() > 0 && apply_stack_) V = scene.stack->apply(V, scene.mesh->F);
   return V;
 }
@@ -186,8 +192,7 @@ void Editor::export_animation(const std::string& path) {
     const double t = k / fps;
     probe.timeline.time = t;
     apply_timeline(probe);  // as set_time does for the scene itself
-    if (probe_skin.present() && !probe_skin.keys.empty() && probe_skin.keys.rows() == probe_skin.bones())
-      probe_skin.pose = probe_skin.keys.evaluate(t, probe.timeline.loop);
+    apply_skin_keys(probe_skin, t, probe.timeline.loop);
     times.push_back(t);
     frames.push_back(positions_of(probe, probe_skin));
   }
@@ -437,8 +442,7 @@ void Editor::sync_renderer() {
       try {
         // A stack ending in a lattice keeps that lattice's W on the GPU: dragging its points uploads
         // only the controls. Any other stack is drawn from CPU positions (W = identity).
-        const Eigen::MatrixXd input = skin_active() ? skinned_positions(skin_) : scene_.deformed_vertices();
-        const auto tail = scene_.stack->linear_tail(input, scene_.mesh->F);
+        const auto tail = scene_.stack->linear_tail(stack_input_of(scene_, skin_), scene_.mesh->F);
         if (tail) {
           if (shown_lattice_ != tail->binding) {
             renderer_.set_weights(tail->binding->W);

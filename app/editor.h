@@ -156,6 +156,8 @@ class Editor {
   Eigen::MatrixXd current_positions() const;  // deformed mesh as shown (cage W*C, then the stack)
   // The same for another scene state (export_animation samples copies of scene_ and skin_).
   Eigen::MatrixXd positions_of(const Scene& scene, const SkinState& skin) const;
+  // What the deformer stack receives: the skinned mesh while a skeleton drives it, else cage W*C.
+  Eigen::MatrixXd stack_input_of(const Scene& scene, const SkinState& skin) const;
   glm::vec2 to_view(float x, float y) const { return {x - view_x_, y - view_y_}; }
   bool in_view(float x, float y) const;
   Eigen::Vector3d selection_centroid() const;

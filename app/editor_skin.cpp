@@ -164,6 +164,11 @@ Eigen::MatrixXd skin_controls(const SkinState& state) {
   return lbs_controls(state.binding->skeleton.skinning_transforms(axis_angle_rotations(state.pose)));
 }
 
+void apply_skin_keys(SkinState& state, double t, bool loop) {
+  // #joints x [axis, degrees] keys, evaluated as SkeletonAnimation evaluates them for export-anim.
+  if (state.present() && !state.keys.empty() && state.keys.rows() == state.bones()) state.pose = state.keys.evaluate(t, loop);
+}
+
 Eigen::MatrixXd skinned_positions(const SkinState& state) { return state.binding->W.apply(skin_controls(state)); }
 
 void posed_bones(const SkinState& state, Eigen::MatrixXd& joints, Eigen::MatrixXd& tips) {

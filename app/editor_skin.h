@@ -78,6 +78,8 @@ Eigen::Vector4d axis_angle_degrees(const Eigen::Quaterniond& q);
 // C (4 bones x 3) for the state's pose; the mesh as shown is binding->W * C.
 Eigen::MatrixXd skin_controls(const SkinState& state);
 Eigen::MatrixXd skinned_positions(const SkinState& state);
+// Sets the pose to the skeleton keys' value at time t (no-op without keys).
+void apply_skin_keys(SkinState& state, double t, bool loop);
 // Posed joint positions and bone tips (rows = joints), model space.
 void posed_bones(const SkinState& state, Eigen::MatrixXd& joints, Eigen::MatrixXd& tips);
 // The pose with joint `joint` turned by `degrees` about the world-space `axis` through the joint

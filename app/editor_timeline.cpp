@@ -20,10 +20,7 @@ void Editor::set_time(double t) {
   if (!std::isfinite(t) || t < 0) throw Error("time must be a finite number >= 0");
   scene_.timeline.time = t;
   apply_timeline(scene_);
-  // The skeleton's keys are a core KeyframeTrack of #joints x [axis, degrees], evaluated as
-  // SkeletonAnimation evaluates them for export-anim.
-  if (skin_.present() && !skin_.keys.empty() && skin_.keys.rows() == skin_.bones())
-    skin_.pose = skin_.keys.evaluate(t, scene_.timeline.loop);
+  apply_skin_keys(skin_, t, scene_.timeline.loop);
 }
 
 bool Editor::timeline_has_keys() const { return scene_.timeline.has_keys() || (skin_.present() && !skin_.keys.empty()); }

@@ -540,20 +540,25 @@ DeformerStack DeformerStack::load(const std::string& path) { return parse(read_f
 
 Eigen::MatrixXd DeformerStack::apply(const Mesh& mesh) const { return apply(mesh.V, mesh.F); }
 
-Eigen::MatrixXd DeformerStack::apply(const Eigen::MatrixXd& V, const Polygons& F) const {
-  if (!impl) return V;
+// Entries [0, end) in order, disabled ones skipped; errors and non-finite results name the deformer.
+static Eigen::MatrixXd apply_entries(const DeformerStack::Impl& impl, const Eigen::MatrixXd& V, const Polygons& F,
+                                     size_t end) {
   Eigen::MatrixXd X = V;
-  for (size_t i = 0; i < impl->entries.size(); ++i) {
-    if (!impl->enabled[i]) continue;
+  for (size_t i = 0; i < end; ++i) {
+    if (!impl.enabled[i]) continue;
     try {
-      X = apply_entry(*impl->entries[i], X, F, nullptr);
+      X = apply_entry(*impl.entries[i], X, F, nullptr);
     } catch (const Error& e) {
-      throw Error(impl->path, label("deformer", i, impl->entries[i]->source) + ": " + e.what());
+      throw Error(impl.path, label("deformer", i, impl.entries[i]->source) + ": " + e.what());
     }
     if (!X.allFinite())
-      throw Error(impl->path, label("deformer", i, impl->entries[i]->source) + ": produced NaN or infinite positions");
+      throw Error(impl.path, label("deformer", i, impl.entries[i]->source) + ": produced NaN or infinite positions");
   }
   return X;
+}
+
+Eigen::MatrixXd DeformerStack::apply(const Eigen::MatrixXd& V, const Polygons& F) const {
+  return impl ? apply_entries(*impl, V, F, impl->entries.size()) : V;
 }
 
 std::optional<DeformerStack::LinearTail> DeformerStack::linear_tail(const Eigen::MatrixXd& V, const Polygons& F) const {
@@ -566,17 +571,7 @@ std::optional<DeformerStack::LinearTail> DeformerStack::linear_tail(const Eigen:
   const auto* spec = std::get_if<LatticeSpec>(&tail.params);
   if (!spec || !tail.children.empty()) return std::nullopt;
   LinearTail out;
-  out.input = V;
-  for (int i = 0; i < last; ++i) {
-    if (!impl->enabled[static_cast<size_t>(i)]) continue;
-    try {
-      out.input = apply_entry(*impl->entries[static_cast<size_t>(i)], out.input, F, nullptr);
-    } catch (const Error& e) {
-      throw Error(impl->path, label("deformer", static_cast<size_t>(i), impl->entries[static_cast<size_t>(i)]->source) +
-                                  ": " + e.what());
-    }
-  }
-  if (!out.input.allFinite()) throw Error(impl->path, "the deformers before the last lattice produced NaN or infinite positions");
+  out.input = apply_entries(*impl, V, F, static_cast<size_t>(last));
   const Lattice L = spec->fit_mesh ? fit_lattice(out.input, spec->dims, spec->interpolation, spec->margin) : spec->box;
   try {
     out.binding = cached_lattice_binding(tail, out.input, L, true);

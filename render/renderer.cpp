@@ -85,20 +85,24 @@ std::vector<GLint> polygon_edges(const Polygons& F) {
   return out;
 }
 
+// A new array buffer and a VAO reading it as one ivec2 attribute at location 0, advancing per vertex
+// (divisor 0) or per instance (divisor 1): the spans of the deform and normals passes, edge lists.
+void create_int2_vao(GLuint& vao, GLuint& buffer, GLuint divisor) {
+  glGenVertexArrays(1, &vao);
+  glGenBuffers(1, &buffer);
+  glBindVertexArray(vao);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer);
+  glEnableVertexAttribArray(0);
+  glVertexAttribIPointer(0, 2, GL_INT, 0, nullptr);
+  glVertexAttribDivisor(0, divisor);
+  glBindVertexArray(0);
+}
+
 // Array buffer + VAO with one integer ivec2 attribute at location 0 advancing per instance.
 struct EdgeList {
   GLuint vao = 0, buffer = 0;
   GLsizei count = 0;
-  void create() {
-    glGenVertexArrays(1, &vao);
-    glGenBuffers(1, &buffer);
-    glBindVertexArray(vao);
-    glBindBuffer(GL_ARRAY_BUFFER, buffer);
-    glEnableVertexAttribArray(0);
-    glVertexAttribIPointer(0, 2, GL_INT, 0, nullptr);
-    glVertexAttribDivisor(0, 1);
-    glBindVertexArray(0);
-  }
+  void create() { create_int2_vao(vao, buffer, 1); }
   void upload(const std::vector<GLint>& edges) {
     glBindBuffer(GL_ARRAY_BUFFER, buffer);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(edges.size() * sizeof(GLint)), edges.data(), GL_STATIC_DRAW);
@@ -299,19 +303,8 @@ struct Renderer::Impl {
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, feedback_color);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
 
-    glGenBuffers(1, &span_buffer);
-    glGenVertexArrays(1, &deform_vao);
-    glBindVertexArray(deform_vao);
-    glBindBuffer(GL_ARRAY_BUFFER, span_buffer);
-    glEnableVertexAttribArray(0);
-    glVertexAttribIPointer(0, 2, GL_INT, 0, nullptr);
-
-    glGenBuffers(1, &ring_span_buffer);
-    glGenVertexArrays(1, &normals_vao);
-    glBindVertexArray(normals_vao);
-    glBindBuffer(GL_ARRAY_BUFFER, ring_span_buffer);
-    glEnableVertexAttribArray(0);
-    glVertexAttribIPointer(0, 2, GL_INT, 0, nullptr);
+    create_int2_vao(deform_vao, span_buffer, 0);
+    create_int2_vao(normals_vao, ring_span_buffer, 0);
 
     GLuint buffers[5];
     glGenBuffers(5, buffers);

@@ -53,6 +53,18 @@ static std::string with_defines(const std::string& name, const std::string& sour
   return out;
 }
 
+// The info log of a shader or program (getiv / getlog: glGetShaderiv + glGetShaderInfoLog or the
+// program pair), without trailing NULs and newlines.
+template <class GetIv, class GetLog>
+static std::string info_log(GLuint object, GetIv getiv, GetLog getlog) {
+  GLint length = 0;
+  getiv(object, GL_INFO_LOG_LENGTH, &length);
+  std::string log(static_cast<size_t>(length > 1 ? length : 1), '\0');
+  getlog(object, length, nullptr, log.data());
+  while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
+  return log;
+}
+
 static GLuint compile(GLenum stage, const std::string& name, const std::vector<std::string>& defines) {
   const std::string source = with_defines(name, load_shader_source(name), defines);
   GLuint shader = glCreateShader(stage);
@@ -62,12 +74,8 @@ static GLuint compile(GLenum stage, const std::string& name, const std::vector<s
   GLint ok = GL_FALSE;
   glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (!ok) {
-    GLint length = 0;
-    glGetShaderiv(shader, GL_INFO_LOG_LENGTH, &length);
-    std::string log(static_cast<size_t>(length > 1 ? length : 1), '\0');
-    glGetShaderInfoLog(shader, length, nullptr, log.data());
+    const std::string log = info_log(shader, glGetShaderiv, glGetShaderInfoLog);
     glDeleteShader(shader);
-    while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
     throw Error(resource_path("shaders/" + name), "shader compilation failed:\n" + log);
   }
   return shader;
@@ -98,13 +106,9 @@ ShaderProgram::ShaderProgram(const std::string& vertex_file, const std::string& 
   GLint ok = GL_FALSE;
   glGetProgramiv(program_, GL_LINK_STATUS, &ok);
   if (!ok) {
-    GLint length = 0;
-    glGetProgramiv(program_, GL_INFO_LOG_LENGTH, &length);
-    std::string log(static_cast<size_t>(length > 1 ? length : 1), '\0');
-    glGetProgramInfoLog(program_, length, nullptr, log.data());
+    const std::string log = info_log(program_, glGetProgramiv, glGetProgramInfoLog);
     glDeleteProgram(program_);
     program_ = 0;
-    while (!log.empty() && (log.back() == '\0' || log.back() == '\n')) log.pop_back();
     throw Error(vertex_file + (fragment_file.empty() ? "" : " + " + fragment_file), "shader link failed:\n" + log);
   }
 }

@@ -2,6 +2,8 @@
 // map of an ear-clipped 2D polygon cage through bind_cage; bad input.
 #include <gtest/gtest.h>
 
+#include "tests/test_meshes.h"
+
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
@@ -19,14 +21,6 @@ double tri_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen:
   return 0.5 * (b - a).cross(c - a).norm();
 }
 
-Mesh l_polygon_cage() {
-  Mesh m;
-  m.V.resize(6, 3);
-  m.V << 0, 0, 0.5, 2, 0, 0.5, 2, 1, 0.5, 1, 1, 0.5, 1, 2, 0.5, 0, 2, 0.5;
-  m.F = {{0, 1, 2, 3, 4, 5}};
-  m.path = "l.obj";
-  return m;
-}
 
 std::string error_of(const std::function<void()>& f) {
   try {
@@ -92,7 +86,7 @@ TEST(Barycentric, TriangleCageThroughBindCageIsAffine) {
 }
 
 TEST(Barycentric, EarClippingCoversTheNonConvexPolygon) {
-  const Cage2D cage = make_cage_2d(l_polygon_cage());
+  const Cage2D cage = make_cage_2d(cw_test::l_polygon_cage(0.5));
   const Eigen::MatrixXi T = ear_clip_triangulate(cage.P, cage.loop);
   ASSERT_EQ(T.rows(), 4);
   double area = 0;
@@ -106,7 +100,7 @@ TEST(Barycentric, EarClippingCoversTheNonConvexPolygon) {
 }
 
 TEST(Barycentric, PolygonCageIsPiecewiseLinearInterpolation) {
-  const Mesh L = l_polygon_cage();
+  const Mesh L = cw_test::l_polygon_cage(0.5);
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(0.001, 0.999);
   Eigen::MatrixXd P(30 + 6 + 1, 3);
@@ -130,7 +124,7 @@ TEST(Barycentric, PolygonCageIsPiecewiseLinearInterpolation) {
 }
 
 TEST(Barycentric, OutsidePointsClampToTheClosestBoundaryPoint) {
-  const Mesh L = l_polygon_cage();
+  const Mesh L = cw_test::l_polygon_cage(0.5);
   Eigen::MatrixXd P(2, 3);
   P << 1.5, 1.2, 0.5, 3, 0.5, 0.5;  // the L's notch above edge (2,1)-(1,1); right of edge (2,0)-(2,1)
   const CageBinding binding = bind_cage(P, L, CoordMethod::Barycentric);
@@ -143,7 +137,7 @@ TEST(Barycentric, OutsidePointsClampToTheClosestBoundaryPoint) {
 }
 
 TEST(Barycentric, ClockwisePolygonIsReversed) {
-  Mesh L = l_polygon_cage();
+  Mesh L = cw_test::l_polygon_cage(0.5);
   std::reverse(L.F[0].begin(), L.F[0].end());
   const Cage2D cage = make_cage_2d(L);
   EXPECT_TRUE(cage.reversed);

@@ -109,12 +109,7 @@ using cw_test::read_text;
 
 class EditorDeformers : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("cagewarp_editor_deformers_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
+  void SetUp() override { dir = cw_test::fresh_test_dir("cagewarp_editor_deformers"); }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir);
   }
@@ -123,10 +118,7 @@ class EditorDeformers : public ::testing::Test {
     const fs::path script_file = dir / "script.txt";
     std::ofstream(script_file) << script;
     const fs::path err = dir / "stderr.txt";
-    const char* asan = std::getenv("ASAN_OPTIONS");
-    const std::string cmd = "env ASAN_OPTIONS=\"" + std::string(asan ? asan : "") + ":detect_leaks=0\" " +
-                            "xvfb-run -a -n " + std::to_string(100 + (::getpid() + 401) % 800) +
-                            " -s \"-screen 0 1024x700x24\" \"" + CAGEWARP_BINARY + "\" \"" + scene_path +
+    const std::string cmd = cw_test::xvfb_prefix("1024x700x24") + "\"" + CAGEWARP_BINARY + "\" \"" + scene_path +
                             "\" --size 900x600 --script \"" + script_file.string() + "\" > \"" +
                             (dir / "stdout.txt").string() + "\" 2> \"" + err.string() + "\"";
     const int status = std::system(cmd.c_str());

@@ -54,20 +54,11 @@ struct EditorRun {
   std::string stderr_text;
 };
 
-// xvfb-run -a picks a free display number starting at -n; ctest runs these tests in parallel, so
-// each process starts its search at a different number to avoid racing for the same display.
-std::string xvfb_prefix() {
-  return "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s \"-screen 0 1280x800x24\" ";
-}
-
-// Runs the editor (by default under a virtual X server); stderr is captured. Under the sanitizer
-// build, leak checking is off for the editor process only: the X11/Mesa driver stack allocates
-// process-lifetime objects that LeakSanitizer would report (the unit tests keep leak checking).
-EditorRun run_editor(const std::string& args, const fs::path& dir, const std::string& prefix = xvfb_prefix()) {
+// Runs the editor (by default under a virtual X server, cw_test::xvfb_prefix); stderr is captured.
+EditorRun run_editor(const std::string& args, const fs::path& dir,
+                     const std::string& prefix = cw_test::xvfb_prefix()) {
   const fs::path err = dir / "stderr.txt";
-  const char* asan = std::getenv("ASAN_OPTIONS");
-  const std::string env = "env ASAN_OPTIONS=\"" + std::string(asan ? asan : "") + ":detect_leaks=0\" ";
-  const std::string cmd = env + prefix + "\"" +
+  const std::string cmd = prefix + "\"" +
                           CAGEWARP_BINARY + "\" " + args + " > \"" + (dir / "stdout.txt").string() + "\" 2> \"" +
                           err.string() + "\"";
   const int status = std::system(cmd.c_str());
@@ -79,12 +70,7 @@ EditorRun run_editor(const std::string& args, const fs::path& dir, const std::st
 
 class EditorScript : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("cagewarp_editor_script_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
+  void SetUp() override { dir = cw_test::fresh_test_dir("cagewarp_editor_script"); }
   void TearDown() override {
     if (!HasFailure()) fs::remove_all(dir);
   }
@@ -215,7 +201,7 @@ TEST_F(EditorScript, ScriptErrorsExitNonZeroWithTheLine) {
 
   // A malformed script is rejected before the window opens.
   const fs::path bad = write_script("undo\nfly 1 2\n");
-  const EditorRun r2 = run_editor("\"" + scene_path + "\" --script \"" + bad.string() + "\"", dir, "");
+  const EditorRun r2 = run_editor("\"" + scene_path + "\" --script \"" + bad.string() + "\"", dir, cw_test::gui_env());
   EXPECT_NE(r2.exit_code, 0);
   EXPECT_NE(r2.stderr_text.find(bad.string() + ":2: unknown command 'fly'"), std::string::npos) << r2.stderr_text;
 }
@@ -239,7 +225,7 @@ TEST_F(EditorScript, BoxCageForAMeshWithoutCage) {
 
 TEST_F(EditorScript, WithoutADisplayPrintsAHint) {
   const std::string scene_path = cw::resource_path("assets/default_scene.json");
-  const EditorRun r = run_editor("\"" + scene_path + "\"", dir, "env -u DISPLAY -u WAYLAND_DISPLAY ");
+  const EditorRun r = run_editor("\"" + scene_path + "\"", dir, cw_test::gui_env() + "env -u DISPLAY -u WAYLAND_DISPLAY ");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.stderr_text.find("cagewarp: no display; use `cagewarp render"), std::string::npos) << r.stderr_text;
 }

@@ -47,10 +47,7 @@ Eigen::MatrixXd reference_lbs(const cw::Mesh& mesh, const BoneChainParams& c, co
 class SkinModel : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir = fs::temp_directory_path() / ("cagewarp_editor_skin_" + std::to_string(::getpid()) + "_" +
-                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    dir = cw_test::fresh_test_dir("cagewarp_editor_skin");
     const cw::Mesh bar = cw_test::make_bar(17, 12, 0.15, 2.0);
     cw::save_mesh((dir / "bar.obj").string(), bar);
     scene = cw::scene_from_files((dir / "bar.obj").string());
@@ -262,12 +259,6 @@ namespace {
 using CommandRun = cw_test::CommandResult;
 CommandRun run(const std::string& command) { return cw_test::run_command(command); }
 
-// Each process starts xvfb-run's display search elsewhere (ctest runs tests in parallel).
-std::string xvfb() {
-  return "env ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" xvfb-run -a -n " + std::to_string(300 + ::getpid() % 600) +
-         " -s \"-screen 0 1280x800x24\" ";
-}
-
 Eigen::MatrixXd pose_of_key(const nlohmann::json& scene, size_t key) {
   const nlohmann::json& rotations = scene["animation"]["skeleton"]["pose"]["keys"][key]["rotations"];
   Eigen::MatrixXd pose(Eigen::Index(rotations.size()), 4);
@@ -311,7 +302,7 @@ TEST_F(SkinModel, EditorScriptCreatesPosesExportsAndSavesASkin) {
                                        "time 1\n"
                                        "export " << restored.string() << "\n"
                                     << "quit\n";
-  const CommandRun r = run(xvfb() + "'" + CAGEWARP_BINARY + "' '" + scene_path + "' --size 1024x640 --script '" +
+  const CommandRun r = run(cw_test::xvfb_prefix() + "'" + CAGEWARP_BINARY + "' '" + scene_path + "' --size 1024x640 --script '" +
                     (dir / "script.txt").string() + "'");
   ASSERT_EQ(r.status, 0) << r.output;
 

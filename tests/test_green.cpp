@@ -29,14 +29,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 
 
-Mesh l_polygon_cage() {
-  Mesh m;
-  m.V.resize(6, 3);
-  m.V << 0, 0, 0, 2, 0, 0, 2, 1, 0, 1, 1, 0, 1, 2, 0, 0, 2, 0;
-  m.F = {{0, 1, 2, 3, 4, 5}};
-  m.path = "l.obj";
-  return m;
-}
 
 Eigen::MatrixXd face_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
   Eigen::MatrixXd N(T.rows(), 3);
@@ -184,7 +176,7 @@ TEST(Green3D, TopKRenormalisesOnlyVertexColumns) {
 }
 
 TEST(Green2D, ClosedFormsMatchQuadratureAndReproduceIdentity) {
-  const Mesh L = l_polygon_cage();
+  const Mesh L = cw_test::l_polygon_cage();
   const Cage2D cage = make_cage_2d(L);
   Eigen::MatrixXd P(4, 2);
   P << 0.5, 0.5, 1.5, 0.6, 0.4, 1.7, 0.99, 0.99;
@@ -215,7 +207,7 @@ TEST(Green2D, ClosedFormsMatchQuadratureAndReproduceIdentity) {
 }
 
 TEST(Green2D, SimilarityPreservedThroughBindCageIncludingOutsidePoints) {
-  const Mesh L = l_polygon_cage();
+  const Mesh L = cw_test::l_polygon_cage();
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(0.01, 0.99);
   Eigen::MatrixXd P(41, 3);
@@ -230,7 +222,7 @@ TEST(Green2D, SimilarityPreservedThroughBindCageIncludingOutsidePoints) {
 }
 
 TEST(Green2D, ClockwisePolygonGivesTheSameDeformation) {
-  Mesh L = l_polygon_cage();
+  Mesh L = cw_test::l_polygon_cage();
   Mesh R = L;
   std::reverse(R.F[0].begin(), R.F[0].end());
   Eigen::MatrixXd P(2, 3);

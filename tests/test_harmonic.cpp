@@ -35,14 +35,6 @@ Mesh square_cage() {
   return m;
 }
 
-Mesh l_polygon() {
-  Mesh m;
-  m.V.resize(6, 3);
-  m.V << 0, 0, 0, 2, 0, 0, 2, 1, 0, 1, 1, 0, 1, 2, 0, 0, 2, 0;
-  m.F = {{0, 1, 2, 3, 4, 5}};
-  m.path = "l.obj";
-  return m;
-}
 
 Eigen::MatrixXd random_points(int n, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, unsigned seed) {
   std::mt19937 rng(seed);
@@ -144,7 +136,7 @@ TEST(Harmonic3D, NonConvexCagePropertiesAndLagrange) {
 }
 
 TEST(Harmonic2D, LShapeThroughBindCageAndOutsidePoints) {
-  const Mesh L = l_polygon();
+  const Mesh L = cw_test::l_polygon_cage();
   Eigen::MatrixXd P(5, 3);
   P << 0.5, 0.5, 0, 1.5, 0.5, 0, 0.5, 1.5, 0, 1.5, 1.5, 0 /* notch: outside */, 2, 0.5, 0 /* on edge */;
   const CageBinding b = bind_cage(P, L, CoordMethod::Harmonic, grid(40));

@@ -23,6 +23,16 @@ inline Mesh cube_cage() {
 }
 
 // An L-shaped prism: the non-convex polygon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) extruded to z in [0,1].
+// The L-shaped (non-convex) hexagon (0,0) (2,0) (2,1) (1,1) (1,2) (0,2) at height z: a planar 2D cage.
+inline Mesh l_polygon_cage(double z = 0) {
+  Mesh m;
+  m.V.resize(6, 3);
+  m.V << 0, 0, z, 2, 0, z, 2, 1, z, 1, 1, z, 1, 2, z, 0, 2, z;
+  m.F = {{0, 1, 2, 3, 4, 5}};
+  m.path = "l.obj";
+  return m;
+}
+
 inline Mesh l_prism_cage() {
   Mesh m;
   const double L[6][2] = {{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}};

@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include "core/error.h"
 
 namespace cw_test {
@@ -39,6 +41,27 @@ inline std::string error_of(const std::function<void()>& fn) {
     return e.what();
   }
   return "(no error)";
+}
+
+// A fresh, empty folder for the running test: temp/<prefix>_<pid>_<test name>.
+inline std::filesystem::path fresh_test_dir(const std::string& prefix) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    (prefix + "_" + std::to_string(::getpid()) + "_" + (info ? info->name() : "suite"));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Command prefix for the editor (a GUI process): leak checking off for that process only, since the
+// X11/Mesa driver stack keeps process-lifetime allocations LeakSanitizer would report (the unit tests
+// keep it on).
+inline std::string gui_env() { return "env ASAN_OPTIONS=\"${ASAN_OPTIONS}:detect_leaks=0\" "; }
+
+// gui_env() plus a virtual X server of `screen` (W x H x depth). xvfb-run -a picks a free display
+// starting at -n; ctest runs tests in parallel, so each process starts its search elsewhere.
+inline std::string xvfb_prefix(const std::string& screen = "1280x800x24") {
+  return gui_env() + "xvfb-run -a -n " + std::to_string(100 + ::getpid() % 800) + " -s \"-screen 0 " + screen + "\" ";
 }
 
 struct CommandResult {

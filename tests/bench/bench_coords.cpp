@@ -16,45 +16,20 @@
 #include "core/mesh.h"
 #include "core/obj_io.h"
 #include "core/resources.h"
-#include "tests/test_meshes.h"
+#include "tests/bench/bench_scene.h"
 
 namespace {
 
-struct Scene {
-  Eigen::MatrixXd mesh, mesh_100k;
-  cw::Mesh cage;
-  bool ok = false;
-};
-
-using cw_test::midpoint_subdivided_vertices;
-
-const Scene& scene() {
-  static const Scene s = [] {
-    Scene sc;
-    try {
-      const cw::Mesh mesh = cw::read_obj(cw::resource_path("assets/creature.obj"));
-      sc.cage = cw::read_obj(cw::resource_path("assets/creature_cage.obj"));
-      sc.mesh = mesh.V;
-      sc.mesh_100k = midpoint_subdivided_vertices(mesh.V, cw::triangulate(mesh.F));
-      sc.ok = true;
-      std::fprintf(stderr, "scene: mesh %lld vertices (subdivided %lld), cage %lld vertices / %d faces\n",
-                   static_cast<long long>(sc.mesh.rows()), static_cast<long long>(sc.mesh_100k.rows()),
-                   static_cast<long long>(sc.cage.V.rows()), sc.cage.num_faces());
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "default scene unavailable: %s\n", e.what());
-    }
-    return sc;
-  }();
-  return s;
-}
+using cw_bench::BenchScene;
+const BenchScene& scene() { return cw_bench::bench_scene(); }
 
 void bind_3d(benchmark::State& state, cw::CoordMethod method, bool big) {
-  const Scene& s = scene();
+  const BenchScene& s = scene();
   if (!s.ok) {
     state.SkipWithError("default scene missing");
     return;
   }
-  const Eigen::MatrixXd& V = big ? s.mesh_100k : s.mesh;
+  const Eigen::MatrixXd& V = big ? s.V100k : s.mesh.V;
   cw::BindOptions options;
   options.grid = static_cast<int>(state.range(0));
   int outside = 0;
