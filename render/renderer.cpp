@@ -337,7 +337,7 @@ struct Renderer::Impl {
     glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, position_buffer);
 
     ring.create(GL_R32I);
-    pairs.create(GL_RG32F);
+    pairs.create(GL_RGBA32F);
     dense_weights.create(GL_R32F);
     controls.create(GL_RGBA32F);
     cage_points.create(GL_RGB32F);
@@ -392,19 +392,22 @@ struct Renderer::Impl {
                              (std::string(what) == "dense weight matrix" ? " (use sparse top-K weights)" : ""));
   }
 
+  // Sparse W as RGBA32F texels of two (control index, weight) pairs each: one fetch per two weights.
+  // A row with an odd count is padded with (0, 0), which adds nothing. Spans count texels.
   void upload_sparse(const SparseRowMatrix& S) {
     std::vector<GLint> spans(static_cast<size_t>(S.rows()) * 2);
     std::vector<float> data;
-    data.reserve(static_cast<size_t>(S.nonZeros()) * 2);
+    data.reserve(static_cast<size_t>(S.nonZeros()) * 2 + static_cast<size_t>(S.rows()) * 2);
     for (Eigen::Index i = 0; i < S.rows(); ++i) {
-      spans[static_cast<size_t>(i) * 2] = static_cast<GLint>(data.size() / 2);
+      spans[static_cast<size_t>(i) * 2] = static_cast<GLint>(data.size() / 4);
       for (SparseRowMatrix::InnerIterator it(S, i); it; ++it) {
         data.push_back(static_cast<float>(it.col()));  // exact below 2^24 controls (checked)
         data.push_back(static_cast<float>(it.value()));
       }
-      spans[static_cast<size_t>(i) * 2 + 1] = static_cast<GLint>(data.size() / 2) - spans[static_cast<size_t>(i) * 2];
+      if (data.size() % 4 != 0) data.insert(data.end(), {0.0f, 0.0f});
+      spans[static_cast<size_t>(i) * 2 + 1] = static_cast<GLint>(data.size() / 4) - spans[static_cast<size_t>(i) * 2];
     }
-    check_texture_buffer_size(data.size() / 2, "sparse weight matrix");
+    check_texture_buffer_size(data.size() / 4, "sparse weight matrix");
     glBindBuffer(GL_ARRAY_BUFFER, span_buffer);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(spans.size() * sizeof(GLint)), spans.data(), GL_STATIC_DRAW);
     pairs.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
@@ -624,11 +627,9 @@ struct Renderer::Impl {
     glDisable(GL_CULL_FACE);
     glDisable(GL_BLEND);
     glDepthMask(GL_TRUE);
-    glClearColor(style.background_bottom.r, style.background_bottom.g, style.background_bottom.b, 1.0f);
+    // The background gradient covers every pixel of the viewport, so only depth is cleared.
     glClearDepth(1.0);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-
-    // Background gradient (no depth).
+    glClear(GL_DEPTH_BUFFER_BIT);
     glDisable(GL_DEPTH_TEST);
     background.use();
     set_vec3(background.uniform("u_top"), style.background_top);
@@ -962,5 +963,12 @@ Image Renderer::render_image(const Camera& camera, int width, int height) {
 Eigen::MatrixXf Renderer::read_back_deformed_positions() { return impl_->read_back_vec3(impl_->position_buffer); }
 
 Eigen::MatrixXf Renderer::read_back_deformed_normals() { return impl_->read_back_vec3(impl_->normal_buffer); }
+
+Eigen::VectorXf Renderer::read_back_heat_column() {
+  auto& r = *impl_;
+  r.update_deformation();
+  const std::vector<float> heat = r.read_buffer(r.heat_feedback_buffer, static_cast<size_t>(r.num_vertices));
+  return Eigen::Map<const Eigen::VectorXf>(heat.data(), static_cast<Eigen::Index>(heat.size()));
+}
 
 }  // namespace cw

@@ -145,6 +145,8 @@ class Renderer {
   // deformation pass first if needed).
   Eigen::MatrixXf read_back_deformed_positions();
   Eigen::MatrixXf read_back_deformed_normals();
+  // Per-vertex heatmap values the GPU computed for set_heatmap_column (W's column; 0 when none).
+  Eigen::VectorXf read_back_heat_column();
 
  private:
   struct Impl;

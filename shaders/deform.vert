@@ -1,17 +1,17 @@
 #version 410 core
 // Transform-feedback pass 1: deformed position of each mesh vertex, p_i = sum_j W_ij C_j.
-// Sparse W: per-vertex span (offset, count) into a buffer of (control index, weight) pairs (any K;
-// K = 1 is the identity path used for CPU-deformed positions). Dense W: row-major floats, one row of
-// #controls per vertex. Also outputs W_ic for the heatmap column c (0 when c < 0).
+// Sparse W: per-vertex span (offset, count) of texels, each holding two (control index, weight)
+// pairs, an odd row padded with (0, 0) (any K; K = 1 is the identity path used for CPU-deformed
+// positions). Dense W: row-major floats, one row of #controls per vertex. Also outputs W_ic for the heatmap column c (0 when c < 0).
 // C and the output are vec4 (w unused): llvmpipe fetches RGBA32F texels several times faster than RGB32F.
 uniform int u_dense;               // 0 = sparse pairs, 1 = dense rows
 uniform int u_num_controls;
 uniform int u_heat_column;         // -1 = none
 uniform samplerBuffer u_controls;  // RGBA32F, #controls
-uniform samplerBuffer u_pairs;     // RG32F (index, weight)
+uniform samplerBuffer u_pairs;     // RGBA32F (index, weight, index, weight)
 uniform samplerBuffer u_dense_w;   // R32F, #vertices * #controls
 
-layout(location = 0) in ivec2 a_span;  // sparse: (offset, count) into u_pairs
+layout(location = 0) in ivec2 a_span;  // sparse: (offset, count) of texels in u_pairs
 
 out vec4 tf_position;
 out float tf_heat;
@@ -23,15 +23,15 @@ void main() {
     // Two loops so that the common case (no heatmap) does not pay for the column test per weight.
     if (u_heat_column < 0) {
       for (int k = 0; k < a_span.y; ++k) {
-        vec2 iw = texelFetch(u_pairs, a_span.x + k).xy;
-        p += iw.y * texelFetch(u_controls, int(iw.x)).xyz;
+        vec4 pair = texelFetch(u_pairs, a_span.x + k);
+        p += pair.y * texelFetch(u_controls, int(pair.x)).xyz + pair.w * texelFetch(u_controls, int(pair.z)).xyz;
       }
     } else {
       for (int k = 0; k < a_span.y; ++k) {
-        vec2 iw = texelFetch(u_pairs, a_span.x + k).xy;
-        int j = int(iw.x);
-        p += iw.y * texelFetch(u_controls, j).xyz;
-        if (j == u_heat_column) heat = iw.y;
+        vec4 pair = texelFetch(u_pairs, a_span.x + k);
+        int i = int(pair.x), j = int(pair.z);
+        p += pair.y * texelFetch(u_controls, i).xyz + pair.w * texelFetch(u_controls, j).xyz;
+        heat += (i == u_heat_column ? pair.y : 0.0) + (j == u_heat_column ? pair.w : 0.0);  // padding adds 0
       }
     }
   } else {

@@ -4,7 +4,9 @@
 // broken-shader error paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -111,6 +113,42 @@ TEST_F(RenderGpu, SparseTopKWeightsMatchCpu) {
   }
 }
 
+// Rows of 0 to 5 weights (odd counts are padded on the GPU with (0, 0) pairs), and the heatmap
+// column 0, which is the padding's index: the padding must add nothing to positions or heat.
+TEST_F(RenderGpu, SparseRowsOfAnyLengthAndTheirHeatColumn) {
+  const cw::Mesh m = uv_sphere(9, 14, 1.0);
+  const int controls = 12;
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> count(0, 5), column(0, controls - 1);
+  std::uniform_real_distribution<double> weight(-0.3, 1.0);
+  std::vector<Eigen::Triplet<double>> triplets;
+  for (int i = 0; i < m.num_vertices(); ++i) {
+    std::vector<int> cols;
+    for (int n = count(rng); static_cast<int>(cols.size()) < n;) {
+      const int j = column(rng);
+      if (std::find(cols.begin(), cols.end(), j) == cols.end()) cols.push_back(j);
+    }
+    for (int j : cols) triplets.emplace_back(i, j, weight(rng));
+  }
+  cw::SparseRowMatrix S(m.num_vertices(), controls);
+  S.setFromTriplets(triplets.begin(), triplets.end());
+  const cw::WeightMatrix W = cw::WeightMatrix::from_sparse(S);
+  const Eigen::MatrixXd C = random_controls(controls, 22);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(W);
+  r.set_controls(C);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5);
+  const Eigen::MatrixXd dense = W.to_dense();
+  for (int c : {0, 5, controls - 1}) {
+    r.set_heatmap_column(c);
+    const Eigen::VectorXf heat = r.read_back_heat_column();
+    ASSERT_EQ(heat.size(), m.num_vertices());
+    EXPECT_LT((heat.cast<double>() - dense.col(c)).cwiseAbs().maxCoeff(), 1e-6) << "column " << c;
+    EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5) << "column " << c;
+  }
+}
+
 TEST_F(RenderGpu, ManyControlsFitTheTextureBufferPath) {
   // More controls than any uniform array could hold (e.g. a dense lattice).
   const cw::Mesh m = uv_sphere(6, 8, 1.0);
@@ -140,8 +178,8 @@ TEST_F(RenderGpu, DeformedPositionsUseIdentityPath) {
   }
   r.set_deformed_positions(V);
   EXPECT_LT(relative_error(r.read_back_deformed_positions(), V), 1e-6);
-  // Identity W is K = 1: one (index, weight) pair plus a span per vertex.
-  EXPECT_EQ(r.weight_gpu_bytes(), static_cast<size_t>(m.num_vertices()) * 4 * sizeof(float));
+  // Identity W is K = 1: one texel (the pair and its (0, 0) padding) plus a span per vertex.
+  EXPECT_EQ(r.weight_gpu_bytes(), static_cast<size_t>(m.num_vertices()) * (4 * sizeof(float) + 2 * sizeof(std::int32_t)));
   V.col(1) *= 2.0;
   r.set_deformed_positions(V);
   EXPECT_LT(relative_error(r.read_back_deformed_positions(), V), 1e-6);

@@ -2,7 +2,9 @@
 // normals + draw (1280x720, 4x, 2x or no MSAA, mesh + cage + handles + grid) + glFinish, on
 // headless EGL (llvmpipe on CPU machines). Scenes: the bundled default scene (dense MVC weights and top-16), and a ~100k-vertex
 // sphere with a ~300-vertex cage (top-K sparse weights built from inverse distances: the renderer's
-// cost depends only on sizes and K), plus the identity (K = 1) path used for CPU-deformed positions.
+// cost depends only on sizes and K), plus the identity (K = 1) path used for CPU-deformed positions,
+// and a 1M-vertex sphere for the GPU target. Counters: p10_ms (10th-percentile frame: steadier than
+// the median on a shared machine), finish_ms (of the frame, the wait in glFinish after submission).
 // Run: bench_render --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -10,6 +12,7 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 #include <numeric>
@@ -72,13 +75,22 @@ void drag_loop(benchmark::State& state, Fixture& f, const Eigen::MatrixXd& contr
   glFinish();
   int frame = 0;
   const double cpu_start = process_cpu_ms();
+  std::vector<double> frame_ms;
+  double finish_ms = 0;
   for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
     C.row(0) = start + 0.05 * std::sin(0.1 * frame++) * Eigen::RowVector3d(1, 0.5, 0);
     if (identity) f.renderer.set_deformed_positions(C);
     else f.renderer.set_controls(C);
     f.renderer.render_offscreen(f.camera, kWidth, kHeight);
+    const auto t1 = std::chrono::steady_clock::now();
     glFinish();
+    finish_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+    frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
+  std::sort(frame_ms.begin(), frame_ms.end());
+  state.counters["finish_ms"] = finish_ms / std::max<size_t>(1, frame_ms.size());
+  if (!frame_ms.empty()) state.counters["p10_ms"] = frame_ms[frame_ms.size() / 10];
   // CPU time of all threads (main + llvmpipe rasteriser threads) per frame: on a shared, overloaded
   // machine this is steadier than wall time, and bounds the unloaded wall time from above.
   state.counters["process_cpu_ms"] =
@@ -148,6 +160,24 @@ BENCHMARK(BM_Drag100kVertices)
     ->Args({8, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The GPU target (EGL device platform): 1M vertices, 302-vertex cage, top-16 (about 2M triangles).
+// On llvmpipe it runs too, slowly; the weights take a few seconds to build once.
+void BM_Drag1MVertices(benchmark::State& state) {
+  static cw::Mesh mesh = uv_sphere(1001, 1000, 1.0);  // 1,000,002 vertices
+  static cw::Mesh cage = uv_sphere(16, 20, 1.25);
+  static cw::WeightMatrix W = nearest_weights(mesh.V, cage.V, 16);
+  Fixture& f = gl();
+  f.renderer.set_offscreen_samples(static_cast<int>(state.range(0)));
+  f.renderer.set_mesh(mesh);
+  f.renderer.set_cage(cage.V, cage.F);
+  setup_view(f, cage.V);
+  f.renderer.set_weights(W);
+  drag_loop(state, f, cage.V, false);
+  state.SetLabel("top-16, msaa " + std::to_string(state.range(0)));
+}
+// Args: {MSAA samples}
+BENCHMARK(BM_Drag1MVertices)->Arg(0)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Where the frame goes: the same drag with every pass bracketed by glFinish (slower than the real
 // frame, which overlaps nothing anyway on llvmpipe) and timed; counters are mean ms per frame.
