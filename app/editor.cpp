@@ -372,6 +372,12 @@ void Editor::sync_binding() {
   }
 }
 
+bool Editor::fast_gpu_weights(const CageBinding& binding) const {
+  const WeightMatrix& W = binding.W;
+  if (W.is_sparse() || W.cols() <= kDragTopK || gpu_weights_mode_ == GpuWeights::Exact) return false;
+  return gpu_weights_mode_ == GpuWeights::Fast || static_cast<long long>(W.rows()) * W.cols() > kExactGpuWeights;
+}
+
 void Editor::sync_renderer() {
   if (shown_mesh_ != scene_.mesh) {
     renderer_.set_mesh(*scene_.mesh);
@@ -473,14 +479,30 @@ void Editor::sync_renderer() {
     }
     if (positions_dirty_) renderer_.set_controls(skin_controls(skin_));
   } else if (usable) {
-    if (shown_binding_ != scene_.binding) {
-      renderer_.set_weights(scene_.binding->W);
+    const CageBinding& binding = *scene_.binding;
+    const bool fast = fast_gpu_weights(binding);
+    if (shown_binding_ != scene_.binding || fast != bool(drag_weights_)) {
+      if (fast && drag_weights_for_ != scene_.binding) {
+        drag_weights_for_ = scene_.binding;  // kept across switches to a stack or skin and back
+        drag_weights_ = std::make_shared<const WeightMatrix>(binding.W.top_k(kDragTopK, true, scene_.cage->V.rows()));
+      }
+      if (!fast) drag_weights_.reset(), drag_weights_for_.reset();
+      renderer_.set_weights(fast ? *drag_weights_ : binding.W);
+      offsets_controls_.resize(0, 3);
       shown_binding_ = scene_.binding;
       shown_skin_.reset();
       shown_heatmap_column_ = -2;
       positions_dirty_ = true;
     }
-    if (positions_dirty_) renderer_.set_controls(scene_.binding->controls(scene_.posed_cage));
+    if (positions_dirty_ || drag_weights_) {
+      const Eigen::MatrixXd C = binding.controls(scene_.posed_cage);
+      if (positions_dirty_) renderer_.set_controls(C);
+      if (drag_weights_ && drag_ != Drag::Handles &&
+          (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
+        renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
+        offsets_controls_ = C;
+      }
+    }
   } else if (shown_binding_ || shown_skin_) {
     // The binding no longer fits (new cage or mesh): show the rest mesh until the new one is ready.
     renderer_.set_mesh(*scene_.mesh);
@@ -518,7 +540,13 @@ void Editor::sync_renderer() {
                  : -1;
   }
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
-    renderer_.set_heatmap_column(column);
+    if (column >= 0 && drag_weights_ && shown_binding_ && !use_stack && !skinned) {
+      // The GPU holds truncated weights: show the binding's own column.
+      const Eigen::VectorXd values = shown_binding_->W.dense().col(column);
+      renderer_.set_heatmap_values(values, std::min(0.0, values.minCoeff()), values.maxCoeff());
+    } else {
+      renderer_.set_heatmap_column(column);
+    }
     shown_heatmap_column_ = column;
   }
   if (shown_selection_ != scene_.selection) {
@@ -875,6 +903,12 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
         frame_selection();
       } else if (v == "heatmap") {
         show_heatmap_ = c.text == "on";
+      } else if (v == "gpu-weights") {
+        gpu_weights_mode_ = c.text == "fast" ? GpuWeights::Fast : c.text == "exact" ? GpuWeights::Exact : GpuWeights::Auto;
+      } else if (v == "expect-gpu-weights") {
+        settle(1);
+        const std::string held = drag_weights_ ? "top-" + std::to_string(kDragTopK) : "full";
+        if (held != c.text) throw Error("expected GPU weights " + c.text + ", the renderer holds " + held);
       } else if (v == "export") {
         export_deformed(c.text);
       } else if (v == "export-animation") {

@@ -193,6 +193,21 @@ class Editor {
   std::vector<int> shown_selection_;
   bool positions_dirty_ = true;
 
+  // GPU weights of the cage binding. Fast: the GPU holds W's top-16 per vertex plus per-vertex
+  // offsets W C0 - W_16 C0, refreshed whenever no handle drag is live, so a drag uploads only C
+  // (errs only by the truncated part of C - C0) and every still frame shows W C exactly
+  // (Renderer::set_vertex_offsets). Auto: fast for dense W of more than kExactGpuWeights weights.
+ public:
+  enum class GpuWeights { Auto, Exact, Fast };
+  static constexpr long long kExactGpuWeights = 8'000'000;
+  static constexpr int kDragTopK = 16;
+ private:
+  GpuWeights gpu_weights_mode_ = GpuWeights::Auto;
+  std::shared_ptr<const WeightMatrix> drag_weights_;  // W_16 while fast; null: the GPU holds W
+  std::shared_ptr<const CageBinding> drag_weights_for_;
+  Eigen::MatrixXd offsets_controls_;                   // the C0 of the uploaded offsets
+  bool fast_gpu_weights(const CageBinding& binding) const;
+
   // view / UI state
   float view_x_ = 0, view_y_ = 0, view_w_ = 1, view_h_ = 1;  // 3D viewport in window pixels
   float panel_w_ = 360;

@@ -287,6 +287,16 @@ void Editor::draw_inspector() {
                           bind_seconds_ * 1000.0);
       ImGui::TextDisabled("W %lld x %lld, %s", (long long)scene_.binding->W.rows(), (long long)scene_.binding->W.cols(),
                           scene_.binding->W.is_sparse() ? "sparse" : "dense");
+      // Big dense W: top-16 on the GPU while a handle is dragged, W itself on every still frame.
+      static const char* const modes[] = {"GPU weights: auto", "GPU weights: exact", "GPU weights: top-16 while dragging"};
+      int mode = int(gpu_weights_mode_);
+      ImGui::SetNextItemWidth(-1);
+      if (ImGui::Combo("##gpu_weights", &mode, modes, 3)) gpu_weights_mode_ = GpuWeights(mode);
+      if (ImGui::IsItemHovered())
+        ImGui::SetTooltip("Top-16: a drag uploads only the cage and draws the 16 largest weights per vertex,\n"
+                          "corrected to W C exactly whenever the mouse is released. Auto: top-16 above %lld weights.",
+                          kExactGpuWeights);
+      if (drag_weights_) ImGui::TextDisabled("GPU: top-%d while dragging, exact when still", kDragTopK);
     } else if (scene_.has_cage()) {
       ImGui::TextDisabled("Not bound");
     }

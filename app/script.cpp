@@ -50,6 +50,8 @@ const std::map<std::string, Signature>& signatures() {
       {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},
       {"expect-selected", {Args::Ints, 1, 1, "expect-selected N"}},
+      {"gpu-weights", {Args::Text, 0, 0, "gpu-weights auto|exact|fast"}},
+      {"expect-gpu-weights", {Args::Text, 0, 0, "expect-gpu-weights full|top-16"}},
       {"check-gpu", {Args::None, 0, 0, "check-gpu"}},
       {"add-deformer", {Args::Text, 0, 0, "add-deformer twist|taper|bend|lattice|polyline [KEY=VALUE ...]"}},
       {"set-param", {Args::Text, 0, 0, "set-param INDEX KEY VALUE"}},
@@ -133,6 +135,8 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
         if ((cmd.verb == "heatmap" || cmd.verb == "loop" || cmd.verb == "view-2d") && cmd.text != "on" &&
             cmd.text != "off")
           throw usage("expected 'on' or 'off'");
+        if (cmd.verb == "gpu-weights" && cmd.text != "auto" && cmd.text != "exact" && cmd.text != "fast")
+          throw usage("expected 'auto', 'exact' or 'fast'");
         break;
       }
       case Args::Ints:

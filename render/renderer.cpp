@@ -239,12 +239,13 @@ struct Renderer::Impl {
   // 1x1 framebuffer bound during the transform-feedback passes: headless contexts have no default
   // framebuffer, and drawing (even with rasterizer discard) needs a complete one.
   GLuint feedback_fbo = 0, feedback_color = 0;
-  TextureBuffer ring, pairs, dense_weights, controls;  // ring: triangle fans (see triangle_fans)
+  TextureBuffer ring, pairs, dense_weights, controls, offsets;  // ring: triangle fans (see triangle_fans)
   EdgeList mesh_edges;
 
   // ---- weights / controls ----
   bool dense = false;
   bool identity_bound = false;
+  bool has_offsets = false;  // set_vertex_offsets: added to W * C
   int num_controls = 0;
   std::size_t weight_bytes = 0;
   bool deformation_dirty = true;
@@ -340,6 +341,7 @@ struct Renderer::Impl {
     pairs.create(GL_RGBA32F);
     dense_weights.create(GL_R32F);
     controls.create(GL_RGBA32F);
+    offsets.create(GL_RGBA32F);
     cage_points.create(GL_RGB32F);
     mesh_edges.create();
     cage_edges.create();
@@ -361,6 +363,7 @@ struct Renderer::Impl {
     pairs.destroy();
     dense_weights.destroy();
     controls.destroy();
+    offsets.destroy();
     cage_points.destroy();
     mesh_edges.destroy();
     cage_edges.destroy();
@@ -430,6 +433,7 @@ struct Renderer::Impl {
   }
 
   void bind_identity() {
+    has_offsets = false;
     SparseRowMatrix I(num_vertices, num_vertices);
     I.setIdentity();
     upload_sparse(I);
@@ -462,6 +466,9 @@ struct Renderer::Impl {
     glUniform1i(deform.uniform("u_controls"), 0);
     glUniform1i(deform.uniform("u_pairs"), 1);
     glUniform1i(deform.uniform("u_dense_w"), 2);
+    offsets.bind(3);
+    glUniform1i(deform.uniform("u_offsets"), 3);
+    glUniform1i(deform.uniform("u_has_offsets"), has_offsets ? 1 : 0);
     glBindVertexArray(deform_vao);
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, position_buffer);
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 1, heat_feedback_buffer);
@@ -792,6 +799,7 @@ void Renderer::set_weights(const WeightMatrix& W) {
     r.upload_dense(W.dense());
   r.num_controls = static_cast<int>(W.cols());
   r.identity_bound = false;
+  r.has_offsets = false;
   r.upload_controls(Eigen::MatrixXd::Zero(W.cols(), 3));
   if (r.heat_column >= r.num_controls) r.heat_column = -1;
   if (!r.heat_custom && r.heat_column >= 0) set_heatmap_column(r.heat_column);
@@ -806,12 +814,30 @@ void Renderer::set_controls(const Eigen::MatrixXd& C) {
   r.upload_controls(C);
 }
 
+void Renderer::set_vertex_offsets(const Eigen::MatrixXd& O) {
+  auto& r = *impl_;
+  if (O.size() == 0) {
+    r.has_offsets = false;
+    r.deformation_dirty = true;
+    return;
+  }
+  if (O.rows() != r.num_vertices || O.cols() != 3)
+    throw Error("offsets", "vertex offsets are " + std::to_string(O.rows()) + "x" + std::to_string(O.cols()) +
+                               ", expected " + std::to_string(r.num_vertices) + "x3");
+  if (!O.allFinite()) throw Error("offsets", "vertex offsets are not all finite");
+  const std::vector<float> data = to_float4_rows(O);
+  r.offsets.upload(data.data(), data.size() * sizeof(float), GL_STREAM_DRAW);
+  r.has_offsets = true;
+  r.deformation_dirty = true;
+}
+
 void Renderer::set_deformed_positions(const Eigen::MatrixXd& V) {
   auto& r = *impl_;
   if (V.rows() != r.num_vertices || V.cols() != 3)
     throw Error("positions", "deformed positions are " + std::to_string(V.rows()) + "x" + std::to_string(V.cols()) +
                                  ", expected " + std::to_string(r.num_vertices) + "x3");
   if (!r.identity_bound) r.bind_identity();
+  r.has_offsets = false;
   r.upload_controls(V);
 }
 

@@ -87,6 +87,11 @@ class Renderer {
   void set_weights(const WeightMatrix& W);
   // Per frame: C is #W.cols x 3. Throws cw::Error on a shape mismatch.
   void set_controls(const Eigen::MatrixXd& C);
+  // Per-vertex offsets O (#V x 3) added to W * C: deformed = W * C + O. A truncated W_K with
+  // O = W * C0 - W_K * C0 draws W * C0 exactly and errs only by the truncated part of C - C0
+  // (the editor's drag frames on big dense bindings). Cleared by set_weights, set_deformed_positions
+  // and an empty O. Throws cw::Error on a shape mismatch or non-finite values.
+  void set_vertex_offsets(const Eigen::MatrixXd& O);
   // For non-linear deformers / precomputed positions (#V x 3): identity W (bound once) + C = V.
   void set_deformed_positions(const Eigen::MatrixXd& V);
   // Bytes of GPU memory used by the current W.

@@ -1,5 +1,5 @@
 #version 410 core
-// Transform-feedback pass 1: deformed position of each mesh vertex, p_i = sum_j W_ij C_j.
+// Transform-feedback pass 1: deformed position of each mesh vertex, p_i = sum_j W_ij C_j (+ o_i).
 // Sparse W: per-vertex span (offset, count) of texels, each holding two (control index, weight)
 // pairs, an odd row padded with (0, 0) (any K; K = 1 is the identity path used for CPU-deformed
 // positions). Dense W: row-major floats, one row of #controls per vertex. Also outputs W_ic for the heatmap column c (0 when c < 0).
@@ -10,6 +10,8 @@ uniform int u_heat_column;         // -1 = none
 uniform samplerBuffer u_controls;  // RGBA32F, #controls
 uniform samplerBuffer u_pairs;     // RGBA32F (index, weight, index, weight)
 uniform samplerBuffer u_dense_w;   // R32F, #vertices * #controls
+uniform int u_has_offsets;         // 1: add u_offsets (Renderer::set_vertex_offsets)
+uniform samplerBuffer u_offsets;   // RGBA32F, #vertices
 
 layout(location = 0) in ivec2 a_span;  // sparse: (offset, count) of texels in u_pairs
 
@@ -39,6 +41,7 @@ void main() {
     for (int j = 0; j < u_num_controls; ++j) p += texelFetch(u_dense_w, base + j).x * texelFetch(u_controls, j).xyz;
     if (u_heat_column >= 0) heat = texelFetch(u_dense_w, base + u_heat_column).x;
   }
+  if (u_has_offsets != 0) p += texelFetch(u_offsets, gl_VertexID).xyz;
   tf_position = vec4(p, 1.0);
   tf_heat = heat;
 }

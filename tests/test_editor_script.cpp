@@ -229,3 +229,43 @@ TEST_F(EditorScript, WithoutADisplayPrintsAHint) {
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.stderr_text.find("cagewarp: no display; use `cagewarp render"), std::string::npos) << r.stderr_text;
 }
+
+// GPU weights "top-16 while dragging" on the default scene (auto keeps its 3.4M dense weights):
+// every still frame must still draw W C (check-gpu: GPU vs CPU within 1e-4 of the diagonal, which
+// the top-16 truncation alone misses by about 2% at the posed cage), after scripted edits and undo.
+TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
+  require_xvfb();
+  const std::string scene_path = cw::resource_path("assets/default_scene.json");
+  const fs::path moved = dir / "moved.obj";
+  const fs::path script_file = write_script(
+      "expect-gpu-weights full\n"
+      "gpu-weights fast\n"
+      "expect-gpu-weights top-16\n"
+      "check-gpu\n"
+      "select 3 4 5\n"
+      "heatmap on\n"
+      "drag 0.3 0.2 0.1\n"
+      "check-gpu\n"
+      "export " + moved.string() + "\n"
+      "undo\n"
+      "check-gpu\n"
+      "gpu-weights exact\n"
+      "expect-gpu-weights full\n"
+      "check-gpu\n"
+      "quit\n");
+  const EditorRun r =
+      run_editor("\"" + scene_path + "\" --size 800x500 --script \"" + script_file.string() + "\"", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  // Export is CPU W C whatever the GPU holds.
+  cw::Scene scene = cw::load_scene(scene_path);
+  cw::bind_scene(scene);
+  Eigen::MatrixXd C = scene.posed_cage;
+  for (int h : {3, 4, 5}) C.row(h) += Eigen::RowVector3d(0.3, 0.2, 0.1);
+  EXPECT_LT((cw::load_mesh(moved.string()).V - scene.binding->deform(C)).cwiseAbs().maxCoeff(),
+            1e-9 * cw::bbox_diagonal(scene.mesh->V));
+
+  const fs::path bad = write_script("gpu-weights quick\n");
+  const EditorRun r2 = run_editor("\"" + scene_path + "\" --script \"" + bad.string() + "\"", dir, cw_test::gui_env());
+  EXPECT_NE(r2.exit_code, 0);
+  EXPECT_NE(r2.stderr_text.find("expected 'auto', 'exact' or 'fast'"), std::string::npos) << r2.stderr_text;
+}

@@ -21,6 +21,7 @@
 #include "render/context.h"
 #include "render/renderer.h"
 #include "tests/test_meshes.h"
+#include "tests/test_util.h"
 #include "render/shader_program.h"
 
 namespace fs = std::filesystem;
@@ -147,6 +148,42 @@ TEST_F(RenderGpu, SparseRowsOfAnyLengthAndTheirHeatColumn) {
     EXPECT_LT((heat.cast<double>() - dense.col(c)).cwiseAbs().maxCoeff(), 1e-6) << "column " << c;
     EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5) << "column " << c;
   }
+}
+
+// deformed = W_K C + O with O = W C0 - W_K C0: exact at C0, and off only by the truncated part of
+// C - C0 elsewhere. Offsets are cleared by new weights, CPU positions or an empty O.
+TEST_F(RenderGpu, VertexOffsetsAreAddedToTheWeightedControls) {
+  const cw::Mesh m = uv_sphere(10, 16, 1.0);
+  const int controls = 40;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 31));
+  const cw::WeightMatrix WK = W.top_k(4);
+  const Eigen::MatrixXd C0 = random_controls(controls, 32);
+  const Eigen::MatrixXd O = W.apply(C0) - WK.apply(C0);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(WK);
+  r.set_controls(C0);
+  ASSERT_GT(relative_error(r.read_back_deformed_positions(), W.apply(C0)), 1e-3);  // truncation shows
+  r.set_vertex_offsets(O);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C0)), 1e-5);
+  const Eigen::MatrixXd C1 = C0 + 0.1 * random_controls(controls, 33);
+  r.set_controls(C1);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), WK.apply(C1) + O), 1e-5);
+  r.set_vertex_offsets(Eigen::MatrixXd());
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), WK.apply(C1)), 1e-5);
+  r.set_vertex_offsets(O);
+  r.set_weights(WK);
+  r.set_controls(C1);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), WK.apply(C1)), 1e-5);
+  r.set_vertex_offsets(O);
+  r.set_deformed_positions(m.V);
+  EXPECT_LT(relative_error(r.read_back_deformed_positions(), m.V), 1e-6);
+
+  EXPECT_NE(cw_test::error_of([&] { r.set_vertex_offsets(Eigen::MatrixXd::Zero(3, 3)); }).find("expected"),
+            std::string::npos);
+  Eigen::MatrixXd bad = O;
+  bad(2, 1) = std::nan("");
+  EXPECT_NE(cw_test::error_of([&] { r.set_vertex_offsets(bad); }).find("finite"), std::string::npos);
 }
 
 TEST_F(RenderGpu, ManyControlsFitTheTextureBufferPath) {

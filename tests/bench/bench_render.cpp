@@ -161,6 +161,32 @@ BENCHMARK(BM_Drag100kVertices)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// What the editor holds for a big dense binding (100k x 302 = 30M weights): W itself (GPU weights
+// "exact"), or W's top-16 plus per-vertex offsets (GPU weights "top-16 while dragging", the auto
+// choice above 8M weights): a drag frame then costs the top-16 path plus one fetch per vertex.
+// Args: {0 = dense W, 1 = top-16 + offsets}
+void BM_Drag100kEditorWeights(benchmark::State& state) {
+  static cw::Mesh mesh = uv_sphere(251, 400, 1.0);
+  static cw::Mesh cage = uv_sphere(16, 20, 1.25);
+  static cw::WeightMatrix dense = cw::WeightMatrix::from_dense(nearest_weights(mesh.V, cage.V, 302).to_dense());
+  Fixture& f = gl();
+  f.renderer.set_offscreen_samples(0);
+  f.renderer.set_mesh(mesh);
+  f.renderer.set_cage(cage.V, cage.F);
+  setup_view(f, cage.V);
+  if (state.range(0) == 0) {
+    f.renderer.set_weights(dense);
+    state.SetLabel("dense W");
+  } else {
+    const cw::WeightMatrix top16 = dense.top_k(16);
+    f.renderer.set_weights(top16);
+    f.renderer.set_vertex_offsets(dense.apply(cage.V) - top16.apply(cage.V));
+    state.SetLabel("top-16 + offsets");
+  }
+  drag_loop(state, f, cage.V, false);
+}
+BENCHMARK(BM_Drag100kEditorWeights)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The GPU target (EGL device platform): 1M vertices, 302-vertex cage, top-16 (about 2M triangles).
 // On llvmpipe it runs too, slowly; the weights take a few seconds to build once.
 void BM_Drag1MVertices(benchmark::State& state) {
