@@ -214,52 +214,80 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
   if (K >= cols()) return *this;
   const Eigen::Index n = rows(), nc = cols();
   const Eigen::Index affine = affine_cols < 0 ? nc : std::min(affine_cols, nc);
+  // Rows are independent: each fills its K slots, in parallel; the matrix is assembled after.
+  std::vector<int> kept_cols(static_cast<size_t>(n) * K);
+  std::vector<double> kept_values(static_cast<size_t>(n) * K);
+  std::vector<int> kept_count(static_cast<size_t>(n));
+  struct Entry {
+    double magnitude, value;
+    Eigen::Index col;
+  };
+  // The K largest magnitudes, ties broken by column: a strict order, so the kept set is unique.
+  const auto larger = [](const Entry& a, const Entry& b) {
+    return a.magnitude != b.magnitude ? a.magnitude > b.magnitude : a.col < b.col;
+  };
+  split_rows(n, static_cast<double>(n) * static_cast<double>(nc), [&](Eigen::Index begin, Eigen::Index end) {
+    // The kept entries as a heap whose front is the weakest of them. Columns arrive in increasing
+    // order, so once K are kept an entry no larger in magnitude than the weakest loses the tie too:
+    // one comparison per weight.
+    std::vector<Entry> heap;
+    heap.reserve(static_cast<size_t>(K) + 1);
+    double weakest = 0;
+    const auto offer = [&](double magnitude, double value, Eigen::Index col) {
+      if (heap.size() == static_cast<size_t>(K)) {
+        if (magnitude <= weakest) return;
+        std::pop_heap(heap.begin(), heap.end(), larger);
+        heap.back() = {magnitude, value, col};
+      } else {
+        heap.push_back({magnitude, value, col});
+      }
+      std::push_heap(heap.begin(), heap.end(), larger);
+      weakest = heap.front().magnitude;
+    };
+    // Dense W is column-major: rows are read from row-major copies of 64-row blocks (a row read in
+    // place touches one cache line per weight).
+    constexpr Eigen::Index kBlock = 64;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      heap.clear();
+      double affine_sum = 0;
+      if (sparse_) {
+        for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it) {
+          offer(std::abs(it.value()), it.value(), it.col());
+          if (it.col() < affine) affine_sum += it.value();
+        }
+      } else {
+        if ((i - begin) % kBlock == 0) block = D_.middleRows(i, std::min(kBlock, end - i));
+        const double* row = block.data() + ((i - begin) % kBlock) * nc;
+        for (Eigen::Index j = 0; j < nc; ++j) {
+          if (row[j] == 0.0) continue;
+          offer(std::abs(row[j]), row[j], j);
+          if (j < affine) affine_sum += row[j];
+        }
+      }
+      double kept_affine = 0;
+      for (const Entry& e : heap)
+        if (e.col < affine) kept_affine += e.value;
+      // Rescale the kept affine weights so the row keeps its sum (partition of unity). When the kept
+      // weights sum to ~0 the scale would explode; leave that row unscaled.
+      double scale = 1.0;
+      if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
+        scale = affine_sum / kept_affine;
+      const size_t slot = static_cast<size_t>(i) * K;
+      for (size_t k = 0; k < heap.size(); ++k) {
+        kept_cols[slot + k] = static_cast<int>(heap[k].col);
+        kept_values[slot + k] = heap[k].col < affine ? heap[k].value * scale : heap[k].value;
+      }
+      kept_count[static_cast<size_t>(i)] = static_cast<int>(heap.size());
+    }
+  });
   std::vector<Eigen::Triplet<double>> kept;
   kept.reserve(static_cast<size_t>(n) * K);
-  std::vector<std::pair<double, Eigen::Index>> entries;  // (|w|, column)
-  std::vector<double> values;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    entries.clear();
-    values.clear();
-    double affine_sum = 0;
-    if (sparse_) {
-      for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it) {
-        entries.emplace_back(std::abs(it.value()), it.col());
-        values.push_back(it.value());
-        if (it.col() < affine) affine_sum += it.value();
-      }
-    } else {
-      for (Eigen::Index j = 0; j < nc; ++j) {
-        const double w = D_(i, j);
-        if (w == 0.0) continue;
-        entries.emplace_back(std::abs(w), j);
-        values.push_back(w);
-        if (j < affine) affine_sum += w;
-      }
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < kept_count[static_cast<size_t>(i)]; ++k) {
+      const size_t slot = static_cast<size_t>(i) * K + static_cast<size_t>(k);
+      kept.emplace_back(static_cast<int>(i), kept_cols[slot], kept_values[slot]);
     }
-    // keep indices of the K largest magnitudes (ties broken by column for determinism)
-    std::vector<size_t> order(entries.size());
-    std::iota(order.begin(), order.end(), size_t(0));
-    const size_t keep = std::min<size_t>(static_cast<size_t>(K), order.size());
-    auto larger = [&](size_t a, size_t b) {
-      return entries[a].first != entries[b].first ? entries[a].first > entries[b].first
-                                                  : entries[a].second < entries[b].second;
-    };
-    std::nth_element(order.begin(), order.begin() + keep - (keep > 0 ? 1 : 0), order.end(), larger);
-    order.resize(keep);
-    double kept_affine = 0;
-    for (size_t k : order)
-      if (entries[k].second < affine) kept_affine += values[k];
-    // Rescale the kept affine weights so the row keeps its sum (partition of unity). When the kept
-    // weights sum to ~0 the scale would explode; leave that row unscaled.
-    double scale = 1.0;
-    if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
-      scale = affine_sum / kept_affine;
-    for (size_t k : order) {
-      const Eigen::Index j = entries[k].second;
-      kept.emplace_back(static_cast<int>(i), static_cast<int>(j), j < affine ? values[k] * scale : values[k]);
-    }
-  }
   SparseRowMatrix S(n, nc);
   S.setFromTriplets(kept.begin(), kept.end());
   return from_sparse(std::move(S));

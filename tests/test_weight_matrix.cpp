@@ -123,6 +123,31 @@ TEST(WeightMatrix, TopKKeepsLargestAndRenormalises) {
   }
 }
 
+// Ties: magnitudes from a few levels (and both signs), so many rows have ties at the K-th largest;
+// the lowest columns win them. Big enough for the multithreaded path, dense and sparse input.
+TEST(WeightMatrix, TopKBreaksTiesByColumnOnEveryThreadSplit) {
+  const int rows = 3000, cols = 120, K = 7;
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> level(0, 5), sign(0, 1);
+  MatrixXd Wd(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) Wd(i, j) = (sign(rng) ? 1.0 : -1.0) * 0.25 * level(rng);
+  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(Wd);
+  const cw::WeightMatrix sparse = cw::WeightMatrix::from_sparse(Wd.sparseView());
+  for (const cw::WeightMatrix* W : {&dense, &sparse}) {
+    const MatrixXd got = W->top_k(K, false).to_dense();
+    for (int i = 0; i < rows; ++i) {
+      std::vector<int> order(cols);
+      for (int j = 0; j < cols; ++j) order[j] = j;
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
+      Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(cols);
+      for (int k = 0, kept = 0; k < cols && kept < K; ++k)
+        if (Wd(i, order[k]) != 0.0) expect(order[k]) = Wd(i, order[k]), ++kept;
+      ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
+    }
+  }
+}
+
 TEST(WeightMatrix, TopKAffineColumnsOnly) {
   // first 6 columns affine (sum to 1), last 4 are non-affine terms that must stay unscaled
   MatrixXd Wd(3, 10);
