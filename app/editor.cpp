@@ -22,6 +22,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "core/euler_angles.h"
 #include "core/gltf_animation_export.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
@@ -973,6 +974,8 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
           throw Error("expected joint " + std::to_string(int(n[0])) + " selected, have " + std::to_string(joint_));
       } else if (v == "pose-joint") {
         set_joint_rotation(int(n[0]), Eigen::Vector4d(n[1], n[2], n[3], n[4]), false);
+      } else if (v == "pose-joint-euler") {
+        set_joint_rotation(int(n[0]), axis_angle_from_euler_xyz(Eigen::Vector3d(n[1], n[2], n[3])), false);
       } else if (v == "drag-joint") {
         drag_joint(int(n[0]), float(n[1]), float(n[2]));
       } else if (v == "view-2d") {

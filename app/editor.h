@@ -246,6 +246,9 @@ class Editor {
   SkinState skin_;                 // edited only through make_set_skin commands
   BoneChainParams chain_ui_;       // the Skin panel's chain parameters before "Create"
   int joint_ = -1;                 // selected joint (view state, like the handle selection)
+  // The Euler field's last triple (display hint, not state): the pose's triple nearest to it is shown.
+  Eigen::Vector3d joint_euler_hint_ = Eigen::Vector3d::Zero();
+  int joint_euler_hint_for_ = -1;
   int hovered_joint_ = -1;
   Eigen::MatrixXd joint_drag_pose_;  // pose at the start of a joint drag
   glm::vec2 joint_drag_dir_{1, 0};   // joint -> tip on screen at the start of the drag

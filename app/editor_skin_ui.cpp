@@ -8,6 +8,7 @@
 
 #include "app/editor.h"
 #include "core/error.h"
+#include "core/euler_angles.h"
 
 namespace cw::app {
 
@@ -234,6 +235,17 @@ void Editor::draw_skin_panel() {
   }
   if (joint_ >= 0) {
     const Eigen::Vector4d aa = skin_.pose.row(joint_).transpose();
+    if (joint_euler_hint_for_ != joint_) joint_euler_hint_ = Eigen::Vector3d::Zero(), joint_euler_hint_for_ = joint_;
+    joint_euler_hint_ = euler_xyz_from_axis_angle(aa, joint_euler_hint_);
+    float euler[3] = {float(joint_euler_hint_.x()), float(joint_euler_hint_.y()), float(joint_euler_hint_.z())};
+    row_label("euler");
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::DragFloat3("##euler", euler, 0.5f, 0.0f, 0.0f, "%.1f deg")) {
+      joint_euler_hint_ = Eigen::Vector3d(euler[0], euler[1], euler[2]);
+      attempt([&] { set_joint_rotation(joint_, axis_angle_from_euler_xyz(joint_euler_hint_), true); });
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("Euler XYZ in degrees: turn about x first, then y, then z (the axis field's axes)");
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
     float axis[3] = {float(aa[0]), float(aa[1]), float(aa[2])};
     float degrees = float(aa[3]);
     row_label("axis");

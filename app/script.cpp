@@ -83,6 +83,7 @@ const std::map<std::string, Signature>& signatures() {
       {"click-joint", {Args::Ints, 1, 1, "click-joint J"}},
       {"expect-joint", {Args::Ints, 1, 1, "expect-joint J"}},
       {"pose-joint", {Args::Numbers, 5, 5, "pose-joint J AXIS_X AXIS_Y AXIS_Z DEGREES"}},
+      {"pose-joint-euler", {Args::Numbers, 4, 4, "pose-joint-euler J X_DEGREES Y_DEGREES Z_DEGREES"}},
       {"drag-joint", {Args::Numbers, 3, 3, "drag-joint J DX DY"}},
       {"quit", {Args::None, 0, 0, "quit"}},
   };
@@ -153,7 +154,7 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
           double v = 0;
           if (!parse_number(args[k], v)) throw usage("'" + args[k] + "' is not a number");
           const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0) ||
-                                    ((cmd.verb == "pose-joint" || cmd.verb == "drag-joint") && k == 0) ||
+                                    ((cmd.verb == "pose-joint" || cmd.verb == "pose-joint-euler" || cmd.verb == "drag-joint") && k == 0) ||
                                     (cmd.verb == "set-falloff" && k == 0) ||
                                     (cmd.verb == "move-lattice-point" && k + 3 < args.size());
           if (integer_slot && (v != std::floor(v) || v < 0))

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "app/editor_skin.h"
+#include "core/euler_angles.h"
 #include "core/error.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
@@ -351,4 +352,29 @@ TEST_F(SkinModel, EditorScriptCreatesPosesExportsAndSavesASkin) {
   EXPECT_EQ(model.animations[0].channels.size(), 4u);
   const CommandRun v = run("node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js' '" + glb + "'");
   EXPECT_EQ(v.status, 0) << v.output;
+}
+
+// The Euler field's script form: pose-joint-euler stores the axis-angle of Rz Ry Rx.
+TEST_F(SkinModel, EditorPosesAJointByEulerAngles) {
+  ASSERT_TRUE(cw_test::on_path("xvfb-run")) << "needs xvfb-run (Debian: apt-get install xvfb xauth)";
+  const std::string scene_path = cw::resource_path("assets/default_scene.json");
+  const fs::path saved = dir / "saved.json";
+  std::ofstream(dir / "script.txt") << "bone-chain 3\n"
+                                       "pose-joint-euler 1 30 20 -110\n"
+                                       "check-gpu\n"
+                                       "save-scene " << saved.string() << "\n"
+                                    << "quit\n";
+  const CommandRun r = run(cw_test::xvfb_prefix() + "'" + CAGEWARP_BINARY + "' '" + scene_path + "' --size 800x500 --script '" +
+                           (dir / "script.txt").string() + "'");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Eigen::MatrixXd pose = pose_of_key(nlohmann::json::parse(cw_test::read_text(saved)), 0);
+  ASSERT_EQ(pose.rows(), 3);
+  EXPECT_LT((pose.row(1).transpose() - cw::axis_angle_from_euler_xyz(Eigen::Vector3d(30, 20, -110))).norm(), 1e-9);
+  EXPECT_LT((cw::euler_xyz_from_axis_angle(pose.row(1).transpose()) - Eigen::Vector3d(30, 20, -110)).norm(), 1e-6);
+
+  std::ofstream(dir / "bad.txt") << "bone-chain 3\npose-joint-euler 1.5 0 0 10\nquit\n";
+  const CommandRun bad = run(cw_test::gui_env() + "'" + CAGEWARP_BINARY + "' '" + scene_path + "' --script '" +
+                             (dir / "bad.txt").string() + "'");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.output.find("must be a non-negative integer"), std::string::npos) << bad.output;
 }
