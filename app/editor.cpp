@@ -498,7 +498,9 @@ void Editor::sync_renderer() {
     if (positions_dirty_ || drag_weights_) {
       const Eigen::MatrixXd C = binding.controls(scene_.posed_cage);
       if (positions_dirty_) renderer_.set_controls(C);
-      if (drag_weights_ && drag_ != Drag::Handles &&
+      // Refreshed when no handle drag is live, and once at the start of a drag that began before
+      // this binding was shown.
+      if (drag_weights_ && (drag_ != Drag::Handles || offsets_controls_.rows() == 0) &&
           (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
         renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
         offsets_controls_ = C;
