@@ -249,6 +249,15 @@ struct Renderer::Impl {
   int num_controls = 0;
   std::size_t weight_bytes = 0;
   bool deformation_dirty = true;
+  // Partial updates. When only some controls change (a handle drag), only the vertices whose rows of
+  // a sparse W use them are re-deformed, and only the normals of those and their neighbours redone.
+  // Anything else (new W, mesh, offsets, heat column, most controls moved) redoes every vertex.
+  bool full_update = true;
+  std::vector<int> control_start, control_vertices;  // sparse W by column (vertices per control)
+  std::vector<float> uploaded_controls;               // the float4 rows the GPU holds
+  std::vector<int> changed;                           // vertices to re-deform (unsorted, unique)
+  std::vector<std::uint8_t> changed_mark;
+  std::vector<int> fan_spans, fan_corners;            // CPU copy of the normals pass's fans
 
   // ---- heatmap ----
   int heat_column = -1;
@@ -416,6 +425,8 @@ struct Renderer::Impl {
     pairs.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
     dense_weights.upload(nullptr, 0, GL_STATIC_DRAW);
     dense = false;
+    index_columns(&S);
+    invalidate_deformation();
     weight_bytes = spans.size() * sizeof(GLint) + data.size() * sizeof(float);
   }
 
@@ -429,6 +440,8 @@ struct Renderer::Impl {
     dense_weights.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
     pairs.upload(nullptr, 0, GL_STATIC_DRAW);
     dense = true;
+    index_columns(nullptr);
+    invalidate_deformation();
     weight_bytes = data.size() * sizeof(float);
   }
 
@@ -441,14 +454,93 @@ struct Renderer::Impl {
     identity_bound = true;
   }
 
-  void upload_controls(const Eigen::MatrixXd& C) {
-    const std::vector<float> data = to_float4_rows(C);
-    controls.upload(data.data(), data.size() * sizeof(float), GL_STREAM_DRAW);
+  void invalidate_deformation() {
+    full_update = true;
     deformation_dirty = true;
+  }
+
+  // Columns of a sparse W (or of the identity) for partial updates; dense W has none.
+  void index_columns(const SparseRowMatrix* S) {
+    control_start.clear();
+    control_vertices.clear();
+    if (!S) return;
+    control_start.assign(static_cast<size_t>(S->cols()) + 1, 0);
+    for (int k = 0; k < S->outerSize(); ++k)
+      for (SparseRowMatrix::InnerIterator it(*S, k); it; ++it) ++control_start[static_cast<size_t>(it.col()) + 1];
+    for (size_t j = 1; j < control_start.size(); ++j) control_start[j] += control_start[j - 1];
+    control_vertices.resize(static_cast<size_t>(control_start.back()));
+    std::vector<int> fill(control_start.begin(), control_start.end() - 1);
+    for (int k = 0; k < S->outerSize(); ++k)
+      for (SparseRowMatrix::InnerIterator it(*S, k); it; ++it)
+        control_vertices[static_cast<size_t>(fill[static_cast<size_t>(it.col())]++)] = static_cast<int>(it.row());
+  }
+
+  void upload_controls(const Eigen::MatrixXd& C) {
+    std::vector<float> data = to_float4_rows(C);
+    if (!full_update && !control_start.empty() && data.size() == uploaded_controls.size()) {
+      changed_mark.resize(static_cast<size_t>(num_vertices), 0);
+      for (size_t j = 0; j + 1 < control_start.size() && !full_update; ++j) {
+        if (std::equal(data.begin() + 4 * j, data.begin() + 4 * j + 4, uploaded_controls.begin() + 4 * j)) continue;
+        for (int k = control_start[j]; k < control_start[j + 1]; ++k) {
+          const int v = control_vertices[static_cast<size_t>(k)];
+          if (!changed_mark[static_cast<size_t>(v)]) changed_mark[static_cast<size_t>(v)] = 1, changed.push_back(v);
+        }
+        if (changed.size() > static_cast<size_t>(num_vertices) / 3) full_update = true;  // cheaper in one pass
+      }
+    } else {
+      full_update = true;
+    }
+    controls.upload(data.data(), data.size() * sizeof(float), GL_STREAM_DRAW);
+    uploaded_controls = std::move(data);
+    deformation_dirty = true;
+  }
+
+  // Sorted vertex ids -> (first, count) runs; gaps up to kGap are filled in (a few extra vertices
+  // cost less than another draw call).
+  static std::vector<std::pair<int, int>> runs_of(const std::vector<int>& sorted) {
+    constexpr int kGap = 48;
+    std::vector<std::pair<int, int>> runs;
+    for (int v : sorted) {
+      if (!runs.empty() && v - (runs.back().first + runs.back().second) <= kGap)
+        runs.back().second = v - runs.back().first + 1;
+      else
+        runs.push_back({v, 1});
+    }
+    return runs;
+  }
+
+  // One transform-feedback draw per run, outputs written into the same ranges of the buffers.
+  static void draw_runs(const std::vector<std::pair<int, int>>& runs, GLuint out0, GLsizeiptr stride0, GLuint out1,
+                        GLsizeiptr stride1) {
+    for (const auto& [first, count] : runs) {
+      glBindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 0, out0, first * stride0, count * stride0);
+      if (out1) glBindBufferRange(GL_TRANSFORM_FEEDBACK_BUFFER, 1, out1, first * stride1, count * stride1);
+      glBeginTransformFeedback(GL_POINTS);
+      glDrawArrays(GL_POINTS, first, count);
+      glEndTransformFeedback();
+    }
   }
 
   void update_deformation() {
     if (!deformation_dirty || num_vertices == 0) return;
+    // Partial: the changed vertices, then the normals of those and of their neighbours.
+    std::vector<std::pair<int, int>> deform_runs, normal_runs;
+    if (!full_update) {
+      std::vector<int> normal_vertices = changed;
+      for (int v : changed)
+        for (int k = fan_spans[2 * static_cast<size_t>(v)], e = k + fan_spans[2 * static_cast<size_t>(v) + 1]; k < e; ++k) {
+          const int q = fan_corners[static_cast<size_t>(k)];
+          if (q >= 0 && !changed_mark[static_cast<size_t>(q)]) changed_mark[static_cast<size_t>(q)] = 2, normal_vertices.push_back(q);
+        }
+      for (int v : normal_vertices) changed_mark[static_cast<size_t>(v)] = 0;
+      std::sort(changed.begin(), changed.end());
+      std::sort(normal_vertices.begin(), normal_vertices.end());
+      deform_runs = runs_of(changed);
+      normal_runs = runs_of(normal_vertices);
+    } else {
+      for (int v : changed) changed_mark[static_cast<size_t>(v)] = 0;
+    }
+    changed.clear();
     GLint previous_draw_fbo = 0;
     glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &previous_draw_fbo);
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, feedback_fbo);
@@ -470,11 +562,8 @@ struct Renderer::Impl {
     glUniform1i(deform.uniform("u_offsets"), 3);
     glUniform1i(deform.uniform("u_has_offsets"), has_offsets ? 1 : 0);
     glBindVertexArray(deform_vao);
-    glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, position_buffer);
-    glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 1, heat_feedback_buffer);
-    glBeginTransformFeedback(GL_POINTS);
-    glDrawArrays(GL_POINTS, 0, num_vertices);
-    glEndTransformFeedback();
+    if (full_update) deform_runs = {{0, num_vertices}};
+    draw_runs(deform_runs, position_buffer, 4 * sizeof(float), heat_feedback_buffer, sizeof(float));
     timer.mark(pass_times.deform_ms);
 
     normals.use();
@@ -484,11 +573,9 @@ struct Renderer::Impl {
     glUniform1i(normals.uniform("u_positions"), 0);
     glUniform1i(normals.uniform("u_ring"), 1);
     glBindVertexArray(normals_vao);
-    glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, normal_buffer);
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 1, 0);
-    glBeginTransformFeedback(GL_POINTS);
-    glDrawArrays(GL_POINTS, 0, num_vertices);
-    glEndTransformFeedback();
+    if (full_update) normal_runs = {{0, num_vertices}};
+    draw_runs(normal_runs, normal_buffer, 4 * sizeof(float), 0, 0);
     timer.mark(pass_times.normals_ms);
 
     glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
@@ -498,6 +585,7 @@ struct Renderer::Impl {
     glBindFramebuffer(GL_DRAW_FRAMEBUFFER, static_cast<GLuint>(previous_draw_fbo));
     gl::check_error("GPU deformation pass");
     deformation_dirty = false;
+    full_update = false;
   }
 
   std::vector<float> read_buffer(GLuint buffer, std::size_t floats) {
@@ -756,6 +844,10 @@ void Renderer::set_mesh(const Mesh& mesh) {
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(fans.spans.size() * sizeof(GLint)), fans.spans.data(),
                GL_STATIC_DRAW);
   r.ring.upload(fans.corners.data(), fans.corners.size() * sizeof(GLint), GL_STATIC_DRAW);
+  r.fan_spans = fans.spans;
+  r.fan_corners = fans.corners;
+  r.changed.clear();
+  r.changed_mark.assign(static_cast<size_t>(nv), 0);
 
   // Transform-feedback outputs.
   for (GLuint b : {r.position_buffer, r.normal_buffer}) {
@@ -818,7 +910,7 @@ void Renderer::set_vertex_offsets(const Eigen::MatrixXd& O) {
   auto& r = *impl_;
   if (O.size() == 0) {
     r.has_offsets = false;
-    r.deformation_dirty = true;
+    r.invalidate_deformation();
     return;
   }
   if (O.rows() != r.num_vertices || O.cols() != 3)
@@ -828,7 +920,7 @@ void Renderer::set_vertex_offsets(const Eigen::MatrixXd& O) {
   const std::vector<float> data = to_float4_rows(O);
   r.offsets.upload(data.data(), data.size() * sizeof(float), GL_STREAM_DRAW);
   r.has_offsets = true;
-  r.deformation_dirty = true;
+  r.invalidate_deformation();
 }
 
 void Renderer::set_deformed_positions(const Eigen::MatrixXd& V) {
@@ -903,12 +995,12 @@ void Renderer::set_heatmap_column(int column) {
     r.heat_column = -1;
     r.style.show_heatmap = false;
     if (r.heat_custom) r.select_heat_source(false);
-    r.deformation_dirty = true;
+    r.invalidate_deformation();
     return;
   }
   if (r.heat_custom) r.select_heat_source(false);
   r.heat_column = column;
-  r.deformation_dirty = true;
+  r.invalidate_deformation();
   r.update_deformation();
   const std::vector<float> heat = r.read_buffer(r.heat_feedback_buffer, static_cast<size_t>(r.num_vertices));
   double lo = 0.0, hi = 0.0;

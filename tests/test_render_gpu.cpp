@@ -186,6 +186,67 @@ TEST_F(RenderGpu, VertexOffsetsAreAddedToTheWeightedControls) {
   EXPECT_NE(cw_test::error_of([&] { r.set_vertex_offsets(bad); }).find("finite"), std::string::npos);
 }
 
+// A drag moves a few controls: the renderer re-deforms only the vertices whose sparse W rows use
+// them and redoes the normals of those and their neighbours. After any sequence of such uploads
+// (and full ones: many controls, offsets, heat column, CPU positions) the buffers must equal a
+// full evaluation.
+TEST_F(RenderGpu, PartialUpdatesEqualAFullEvaluation) {
+  const cw::Mesh m = uv_sphere(30, 40, 1.0);
+  const Eigen::MatrixXi T = cw::triangulate(m.F);
+  const int controls = 60;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 41)).top_k(6);
+  Eigen::MatrixXd C = random_controls(controls, 42);
+  Eigen::MatrixXd O = Eigen::MatrixXd::Zero(m.num_vertices(), 3);
+  cw::Renderer r;
+  r.set_mesh(m);
+  r.set_weights(W);
+  r.set_controls(C);
+  std::mt19937 rng(43);
+  std::uniform_int_distribution<int> pick(0, controls - 1), what(0, 9);
+  std::normal_distribution<double> step(0.0, 0.3);
+  auto check = [&](const std::string& when) {
+    const Eigen::MatrixXd P = W.apply(C) + O;
+    EXPECT_LT(relative_error(r.read_back_deformed_positions(), P), 1e-5) << when;
+    const Eigen::MatrixXd N = cw::vertex_normals(P, T);
+    const Eigen::MatrixXf gpu = r.read_back_deformed_normals();
+    double worst = 1.0;
+    for (int i = 0; i < N.rows(); ++i) worst = std::min(worst, gpu.row(i).cast<double>().dot(N.row(i)));
+    EXPECT_GT(worst, 1.0 - 1e-4) << when;
+  };
+  for (int frame = 0; frame < 40; ++frame) {
+    const int kind = what(rng);
+    const std::string when = "frame " + std::to_string(frame) + ", kind " + std::to_string(kind);
+    if (kind == 0) {  // everything moves: the full pass
+      C += 0.1 * random_controls(controls, 100 + frame);
+      r.set_controls(C);
+    } else if (kind == 1) {  // new offsets
+      O = 0.05 * random_controls(m.num_vertices(), 200 + frame);
+      r.set_vertex_offsets(O);
+    } else if (kind == 2) {  // another heat column: every vertex's heat
+      r.set_heatmap_column(pick(rng));
+    } else {  // one to three handles, sometimes uploaded twice before a draw
+      for (int n = 1 + frame % 3; n > 0; --n) C.row(pick(rng)) += Eigen::RowVector3d(step(rng), step(rng), step(rng));
+      r.set_controls(C);
+      if (kind == 9) {
+        C.row(pick(rng)) += Eigen::RowVector3d(step(rng), 0, 0);
+        r.set_controls(C);
+      }
+    }
+    check(when);
+  }
+  // CPU positions through the identity: moving a few vertices updates those and their normals.
+  Eigen::MatrixXd V = m.V;
+  r.set_deformed_positions(V);
+  for (int frame = 0; frame < 5; ++frame) {
+    V.row((frame * 97) % V.rows()) += Eigen::RowVector3d(0.2, -0.1, 0.05);
+    r.set_deformed_positions(V);
+    EXPECT_LT(relative_error(r.read_back_deformed_positions(), V), 1e-6);
+    const Eigen::MatrixXd N = cw::vertex_normals(V, T);
+    const Eigen::MatrixXf gpu = r.read_back_deformed_normals();
+    for (int i = 0; i < N.rows(); ++i) ASSERT_GT(gpu.row(i).cast<double>().dot(N.row(i)), 1.0 - 1e-4) << "vertex " << i;
+  }
+}
+
 TEST_F(RenderGpu, ManyControlsFitTheTextureBufferPath) {
   // More controls than any uniform array could hold (e.g. a dense lattice).
   const cw::Mesh m = uv_sphere(6, 8, 1.0);
