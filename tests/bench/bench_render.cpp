@@ -67,10 +67,12 @@ Fixture& gl() {
   return f;
 }
 
-// One drag: the first cage vertex moves a little every frame.
-void drag_loop(benchmark::State& state, Fixture& f, const Eigen::MatrixXd& controls, bool identity) {
+// One drag: the first cage vertex moves a little every frame (with a sparse W the renderer then
+// re-deforms only the vertices that use it); with `all`, every control moves (a full pass).
+void drag_loop(benchmark::State& state, Fixture& f, const Eigen::MatrixXd& controls, bool identity, bool all = false) {
   Eigen::MatrixXd C = controls;
   const Eigen::RowVector3d start = C.row(0);
+  const Eigen::MatrixXd rest = C;
   f.renderer.render_offscreen(f.camera, kWidth, kHeight);  // warm up: shader JIT, buffers
   glFinish();
   int frame = 0;
@@ -79,7 +81,9 @@ void drag_loop(benchmark::State& state, Fixture& f, const Eigen::MatrixXd& contr
   double finish_ms = 0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    C.row(0) = start + 0.05 * std::sin(0.1 * frame++) * Eigen::RowVector3d(1, 0.5, 0);
+    const Eigen::RowVector3d move = 0.05 * std::sin(0.1 * frame++) * Eigen::RowVector3d(1, 0.5, 0);
+    if (all) C = rest.rowwise() + move;
+    else C.row(0) = start + move;
     if (identity) f.renderer.set_deformed_positions(C);
     else f.renderer.set_controls(C);
     f.renderer.render_offscreen(f.camera, kWidth, kHeight);
@@ -145,19 +149,21 @@ void BM_Drag100kVertices(benchmark::State& state) {
     state.SetLabel("identity (K=1, C = positions)" + msaa);
   } else {
     f.renderer.set_weights(nearest_weights(mesh.V, cage.V, K));
-    drag_loop(state, f, cage.V, false);
-    state.SetLabel("top-" + std::to_string(K) + msaa);
+    const bool all = state.range(3) != 0;
+    drag_loop(state, f, cage.V, false, all);
+    state.SetLabel("top-" + std::to_string(K) + msaa + (all ? ", every control moves" : ""));
   }
   f.renderer.set_multisample(true);
 }
-// Args: {K (1 = identity path), MSAA samples, multisample rasterisation on}
+// Args: {K (1 = identity path), MSAA samples, multisample rasterisation on, every control moves}
 BENCHMARK(BM_Drag100kVertices)
-    ->Args({1, 4, 1})
-    ->Args({16, 4, 1})
-    ->Args({16, 4, 0})
-    ->Args({16, 2, 1})
-    ->Args({16, 0, 1})
-    ->Args({8, 0, 1})
+    ->Args({1, 4, 1, 0})
+    ->Args({16, 4, 1, 0})
+    ->Args({16, 4, 0, 0})
+    ->Args({16, 2, 1, 0})
+    ->Args({16, 0, 1, 0})
+    ->Args({16, 0, 1, 1})
+    ->Args({8, 0, 1, 0})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
