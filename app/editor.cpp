@@ -376,8 +376,10 @@ void Editor::sync_binding() {
 bool Editor::fast_gpu_weights(const CageBinding& binding) const {
   const WeightMatrix& W = binding.W;
   if (W.is_sparse() || W.cols() <= kDragTopK || gpu_weights_mode_ == GpuWeights::Exact) return false;
-  return gpu_weights_mode_ == GpuWeights::Fast || static_cast<long long>(W.rows()) * W.cols() > kExactGpuWeights;
+  return gpu_weights_mode_ == GpuWeights::Fast || static_cast<long long>(W.rows()) * W.cols() > exact_gpu_weight_limit();
 }
+
+long long Editor::exact_gpu_weight_limit() const { return renderer_.software_rasterizer() ? 1'000'000 : 32'000'000; }
 
 void Editor::sync_renderer() {
   if (shown_mesh_ != scene_.mesh) {

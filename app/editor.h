@@ -196,10 +196,12 @@ class Editor {
   // GPU weights of the cage binding. Fast: the GPU holds W's top-16 per vertex plus per-vertex
   // offsets W C0 - W_16 C0, refreshed whenever no handle drag is live, so a drag uploads only C
   // (errs only by the truncated part of C - C0) and every still frame shows W C exactly
-  // (Renderer::set_vertex_offsets). Auto: fast for dense W of more than kExactGpuWeights weights.
+  // (Renderer::set_vertex_offsets). Auto: fast for dense W of more than exact_gpu_weight_limit()
+  // weights: 1M on a software rasteriser (llvmpipe runs W C on one CPU thread; with top-16 a handle
+  // drag re-deforms only the vertices it reaches), 32M on a GPU (where only memory matters).
  public:
   enum class GpuWeights { Auto, Exact, Fast };
-  static constexpr long long kExactGpuWeights = 8'000'000;
+  long long exact_gpu_weight_limit() const;
   static constexpr int kDragTopK = 16;
  private:
   GpuWeights gpu_weights_mode_ = GpuWeights::Auto;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 #include <utility>
@@ -246,6 +247,7 @@ struct Renderer::Impl {
   bool dense = false;
   bool identity_bound = false;
   bool has_offsets = false;  // set_vertex_offsets: added to W * C
+  bool software_rasterizer = false;
   int num_controls = 0;
   std::size_t weight_bytes = 0;
   bool deformation_dirty = true;
@@ -285,6 +287,8 @@ struct Renderer::Impl {
 
   Impl() {
     glGetIntegerv(GL_MAX_TEXTURE_BUFFER_SIZE, &max_texture_buffer);
+    const auto* name = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    software_rasterizer = name && (std::strstr(name, "llvmpipe") || std::strstr(name, "softpipe"));
     {
       std::vector<std::uint8_t> lut(256 * 2 * 4);
       for (int row = 0; row < 2; ++row)
@@ -944,6 +948,8 @@ void Renderer::set_pass_timing(bool on) { impl_->timer.on = on; }
 const PassTimes& Renderer::last_pass_times() const { return impl_->pass_times; }
 
 bool Renderer::mesh_is_closed() const { return impl_->mesh_closed; }
+
+bool Renderer::software_rasterizer() const { return impl_->software_rasterizer; }
 
 std::size_t Renderer::weight_gpu_bytes() const { return impl_->weight_bytes; }
 

@@ -140,6 +140,8 @@ class Renderer {
   void set_multisample(bool on);
   // True when every triangle edge is shared with its opposite (closed, consistently oriented).
   bool mesh_is_closed() const;
+  // True on a software rasteriser (llvmpipe, softpipe): vertex work runs on the calling CPU thread.
+  bool software_rasterizer() const;
   // render_image without the read-back: draws into the internal framebuffer only (benchmarks,
   // warming up). Leaves framebuffer 0 bound afterwards.
   void render_offscreen(const Camera& camera, int width, int height);

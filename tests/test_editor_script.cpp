@@ -230,7 +230,8 @@ TEST_F(EditorScript, WithoutADisplayPrintsAHint) {
   EXPECT_NE(r.stderr_text.find("cagewarp: no display; use `cagewarp render"), std::string::npos) << r.stderr_text;
 }
 
-// GPU weights "top-16 while dragging" on the default scene (auto keeps its 3.4M dense weights):
+// GPU weights "top-16 while dragging" on the default scene (3.4M dense weights; auto picks it on
+// llvmpipe, exact on a GPU):
 // every still frame must still draw W C (check-gpu: GPU vs CPU within 1e-4 of the diagonal, which
 // the top-16 truncation alone misses by about 2% at the posed cage), after scripted edits and undo.
 TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
@@ -238,7 +239,9 @@ TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
   const std::string scene_path = cw::resource_path("assets/default_scene.json");
   const fs::path moved = dir / "moved.obj";
   const fs::path script_file = write_script(
+      "gpu-weights exact\n"
       "expect-gpu-weights full\n"
+      "check-gpu\n"
       "gpu-weights fast\n"
       "expect-gpu-weights top-16\n"
       "check-gpu\n"
@@ -251,6 +254,8 @@ TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
       "check-gpu\n"
       "gpu-weights exact\n"
       "expect-gpu-weights full\n"
+      "check-gpu\n"
+      "gpu-weights auto\n"
       "check-gpu\n"
       "quit\n");
   const EditorRun r =
