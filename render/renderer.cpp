@@ -251,8 +251,9 @@ struct Renderer::Impl {
   int num_controls = 0;
   std::size_t weight_bytes = 0;
   bool deformation_dirty = true;
-  // Partial updates. When only some controls change (a handle drag), only the vertices whose rows of
-  // a sparse W use them are re-deformed, and only the normals of those and their neighbours redone.
+  // Partial updates (software rasterisers). When only some controls change (a handle drag), only the
+  // vertices whose rows of a sparse W use them are re-deformed, and only the normals of those and
+  // their neighbours redone.
   // Anything else (new W, mesh, offsets, heat column, most controls moved) redoes every vertex.
   bool full_update = true;
   std::vector<int> control_start, control_vertices;  // sparse W by column (vertices per control)
@@ -481,7 +482,9 @@ struct Renderer::Impl {
 
   void upload_controls(const Eigen::MatrixXd& C) {
     std::vector<float> data = to_float4_rows(C);
-    if (!full_update && !control_start.empty() && data.size() == uploaded_controls.size()) {
+    // Software rasterisers only: there the vertex work runs on this thread and dominates a drag
+    // frame; a GPU does the full pass in a fraction of what many small draws would cost.
+    if (software_rasterizer && !full_update && !control_start.empty() && data.size() == uploaded_controls.size()) {
       changed_mark.resize(static_cast<size_t>(num_vertices), 0);
       for (size_t j = 0; j + 1 < control_start.size() && !full_update; ++j) {
         if (std::equal(data.begin() + 4 * j, data.begin() + 4 * j + 4, uploaded_controls.begin() + 4 * j)) continue;

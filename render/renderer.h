@@ -18,7 +18,7 @@
 //    (read_back_deformed_positions) exactly as the GPU drew them.
 //  - Non-linear deformers (twist, bend, ...): call set_deformed_positions(V), which binds W = identity
 //    (sparse, K = 1: one fetch per vertex) once and then uploads V as C.
-//  - Partial updates: when an upload changes only some controls of a sparse W (a handle drag, a few
+//  - Partial updates (llvmpipe): when an upload changes only some controls of a sparse W (a drag, a few
 //    CPU-moved vertices through the identity), only the vertices whose rows use them are re-deformed
 //    and only their and their neighbours' normals recomputed; anything else is one full pass.
 //
