@@ -1030,10 +1030,26 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
 namespace {
 
 Editor* g_editor = nullptr;
+bool g_input_seen = true;  // set by every GLFW input or window callback (main thread only)
 
 void on_drop(GLFWwindow*, int count, const char** paths) {
+  g_input_seen = true;
   if (!g_editor) return;
   for (int i = 0; i < count; ++i) g_editor->queue_dropped_file(paths[i]);
+}
+
+// Installed before ImGui's GLFW backend, which calls them from its own callbacks (1.86 chains to the
+// callbacks it finds), so the main loop knows whether anything happened while it slept.
+void watch_input(GLFWwindow* window) {
+  glfwSetMouseButtonCallback(window, [](GLFWwindow*, int, int, int) { g_input_seen = true; });
+  glfwSetScrollCallback(window, [](GLFWwindow*, double, double) { g_input_seen = true; });
+  glfwSetKeyCallback(window, [](GLFWwindow*, int, int, int, int) { g_input_seen = true; });
+  glfwSetCharCallback(window, [](GLFWwindow*, unsigned int) { g_input_seen = true; });
+  glfwSetWindowFocusCallback(window, [](GLFWwindow*, int) { g_input_seen = true; });
+  glfwSetCursorEnterCallback(window, [](GLFWwindow*, int) { g_input_seen = true; });
+  glfwSetCursorPosCallback(window, [](GLFWwindow*, double, double) { g_input_seen = true; });
+  glfwSetFramebufferSizeCallback(window, [](GLFWwindow*, int, int) { g_input_seen = true; });
+  glfwSetWindowRefreshCallback(window, [](GLFWwindow*) { g_input_seen = true; });
 }
 
 struct ImGuiSession {
@@ -1041,6 +1057,7 @@ struct ImGuiSession {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGui::GetIO().IniFilename = nullptr;  // layout is fixed; do not litter the working directory
+    watch_input(window);
     ImGui_ImplGlfw_InitForOpenGL(window, true);
     ImGui_ImplOpenGL3_Init("#version 410");
   }
@@ -1152,9 +1169,18 @@ int run_editor_main(int argc, char** argv) {
     if (!commands.empty() || !script.empty()) {
       code = editor.run_script(commands, script);
     } else {
+      // Draw while a bind runs (progress bar), a drag is live or playback runs; after input, a few
+      // more frames so ImGui settles; a focused text field blinks at 2 Hz; otherwise sleep and keep
+      // the last frame on screen (an idle editor uses no CPU).
+      int settle = 0;
       while (!editor.wants_quit()) {
-        // Sleep until input when idle; keep drawing while a bind runs (progress bar) or a drag is live.
-        window.wait_events(editor.animating() ? 1.0 / 60.0 : 0.25);
+        const bool busy = editor.animating();
+        const bool typing = ImGui::GetIO().WantTextInput;
+        window.wait_events(busy ? 1.0 / 60.0 : settle > 0 ? 1.0 / 30.0 : typing ? 0.5 : 1.0);
+        const bool input = g_input_seen;
+        g_input_seen = false;
+        if (!(input || busy || settle > 0 || typing)) continue;
+        settle = input || busy ? 3 : std::max(0, settle - 1);
         editor.frame();
       }
     }
