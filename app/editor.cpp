@@ -1050,6 +1050,8 @@ void watch_input(GLFWwindow* window) {
   glfwSetCursorPosCallback(window, [](GLFWwindow*, double, double) { g_input_seen = true; });
   glfwSetFramebufferSizeCallback(window, [](GLFWwindow*, int, int) { g_input_seen = true; });
   glfwSetWindowRefreshCallback(window, [](GLFWwindow*) { g_input_seen = true; });
+  glfwSetWindowCloseCallback(window, [](GLFWwindow*) { g_input_seen = true; });  // the next frame quits
+  glfwSetWindowContentScaleCallback(window, [](GLFWwindow*, float, float) { g_input_seen = true; });
 }
 
 struct ImGuiSession {
