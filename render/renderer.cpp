@@ -430,8 +430,7 @@ struct Renderer::Impl {
     pairs.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
     dense_weights.upload(nullptr, 0, GL_STATIC_DRAW);
     dense = false;
-    index_columns(&S);
-    invalidate_deformation();
+    weights_changed(&S);
     weight_bytes = spans.size() * sizeof(GLint) + data.size() * sizeof(float);
   }
 
@@ -445,13 +444,11 @@ struct Renderer::Impl {
     dense_weights.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
     pairs.upload(nullptr, 0, GL_STATIC_DRAW);
     dense = true;
-    index_columns(nullptr);
-    invalidate_deformation();
+    weights_changed(nullptr);
     weight_bytes = data.size() * sizeof(float);
   }
 
   void bind_identity() {
-    has_offsets = false;
     SparseRowMatrix I(num_vertices, num_vertices);
     I.setIdentity();
     upload_sparse(I);
@@ -464,8 +461,11 @@ struct Renderer::Impl {
     deformation_dirty = true;
   }
 
-  // Columns of a sparse W (or of the identity) for partial updates; dense W has none.
-  void index_columns(const SparseRowMatrix* S) {
+  // A new W (sparse S, or dense: null): offsets no longer apply, every vertex is redone, and the
+  // columns of a sparse W are indexed for partial updates (dense W has none).
+  void weights_changed(const SparseRowMatrix* S) {
+    has_offsets = false;
+    invalidate_deformation();
     control_start.clear();
     control_vertices.clear();
     if (!S) return;
@@ -485,7 +485,6 @@ struct Renderer::Impl {
     // Software rasterisers only: there the vertex work runs on this thread and dominates a drag
     // frame; a GPU does the full pass in a fraction of what many small draws would cost.
     if (software_rasterizer && !full_update && !control_start.empty() && data.size() == uploaded_controls.size()) {
-      changed_mark.resize(static_cast<size_t>(num_vertices), 0);
       for (size_t j = 0; j + 1 < control_start.size() && !full_update; ++j) {
         if (std::equal(data.begin() + 4 * j, data.begin() + 4 * j + 4, uploaded_controls.begin() + 4 * j)) continue;
         for (int k = control_start[j]; k < control_start[j + 1]; ++k) {
@@ -605,6 +604,11 @@ struct Renderer::Impl {
   }
 
   // A per-vertex vec3 transform-feedback output (positions or normals), after deforming if needed.
+  std::vector<float> read_heat() {
+    update_deformation();
+    return read_buffer(heat_feedback_buffer, static_cast<size_t>(num_vertices));
+  }
+
   Eigen::MatrixXf read_back_vec3(GLuint buffer) {
     update_deformation();
     const std::vector<float> data = read_buffer(buffer, static_cast<size_t>(num_vertices) * 4);
@@ -898,7 +902,6 @@ void Renderer::set_weights(const WeightMatrix& W) {
     r.upload_dense(W.dense());
   r.num_controls = static_cast<int>(W.cols());
   r.identity_bound = false;
-  r.has_offsets = false;
   r.upload_controls(Eigen::MatrixXd::Zero(W.cols(), 3));
   if (r.heat_column >= r.num_controls) r.heat_column = -1;
   if (!r.heat_custom && r.heat_column >= 0) set_heatmap_column(r.heat_column);
@@ -1010,8 +1013,7 @@ void Renderer::set_heatmap_column(int column) {
   if (r.heat_custom) r.select_heat_source(false);
   r.heat_column = column;
   r.invalidate_deformation();
-  r.update_deformation();
-  const std::vector<float> heat = r.read_buffer(r.heat_feedback_buffer, static_cast<size_t>(r.num_vertices));
+  const std::vector<float> heat = r.read_heat();
   double lo = 0.0, hi = 0.0;
   for (float h : heat) {
     lo = std::min(lo, static_cast<double>(h));
@@ -1092,9 +1094,7 @@ Eigen::MatrixXf Renderer::read_back_deformed_positions() { return impl_->read_ba
 Eigen::MatrixXf Renderer::read_back_deformed_normals() { return impl_->read_back_vec3(impl_->normal_buffer); }
 
 Eigen::VectorXf Renderer::read_back_heat_column() {
-  auto& r = *impl_;
-  r.update_deformation();
-  const std::vector<float> heat = r.read_buffer(r.heat_feedback_buffer, static_cast<size_t>(r.num_vertices));
+  const std::vector<float> heat = impl_->read_heat();
   return Eigen::Map<const Eigen::VectorXf>(heat.data(), static_cast<Eigen::Index>(heat.size()));
 }
 
