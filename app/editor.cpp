@@ -451,7 +451,8 @@ void Editor::sync_renderer() {
       try {
         // A stack ending in a lattice keeps that lattice's W on the GPU: dragging its points uploads
         // only the controls. Any other stack is drawn from CPU positions (W = identity).
-        const auto tail = scene_.stack->linear_tail(stack_input_of(scene_, skin_), scene_.mesh->F);
+        const Eigen::MatrixXd input = stack_input_of(scene_, skin_);
+        const auto tail = scene_.stack->linear_tail(input, scene_.mesh->F);
         if (tail) {
           if (shown_lattice_ != tail->binding) {
             renderer_.set_weights(tail->binding->W);
@@ -460,7 +461,7 @@ void Editor::sync_renderer() {
           }
           renderer_.set_controls(tail->controls);
         } else {
-          renderer_.set_deformed_positions(current_positions());
+          renderer_.set_deformed_positions(scene_.stack->apply(input, scene_.mesh->F));  // = current_positions()
           shown_lattice_.reset();
         }
       } catch (const Error& e) {
@@ -536,10 +537,8 @@ void Editor::sync_renderer() {
   int column = (show_heatmap_ && usable && !use_stack && !scene_.selection.empty()) ? scene_.selection[0] : -1;
   if (skinned) column = (show_heatmap_ && !use_stack && joint_ >= 0 && joint_ < skin_.bones()) ? 4 * joint_ + 3 : -1;
   if (shown_lattice_ && use_stack) {  // the selected point's weights when it belongs to the tail lattice
-    int tail = -1;
-    for (int i = 0; i < scene_.stack->size(); ++i)
-      if (scene_.stack->enabled(i)) tail = i;
-    column = (show_heatmap_ && tool_ == Tool::Lattice && lattice_entry_ == tail && lattice_point_ >= 0 &&
+    column = (show_heatmap_ && tool_ == Tool::Lattice && lattice_entry_ == scene_.stack->last_enabled() &&
+              lattice_point_ >= 0 &&
               lattice_point_ < shown_lattice_->lattice.num_points())
                  ? lattice_point_
                  : -1;

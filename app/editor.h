@@ -256,7 +256,7 @@ class Editor {
   glm::vec2 joint_drag_dir_{1, 0};   // joint -> tip on screen at the start of the drag
   bool joint_drag_started_ = false;
   std::shared_ptr<const SkinBinding> shown_skin_, seen_skin_;
-  std::shared_ptr<const LatticeBinding> shown_lattice_;  // W of the stack's lattice tail on the GPU  // W the renderer holds / state last synced
+  std::shared_ptr<const LatticeBinding> shown_lattice_;  // W of the stack's lattice tail on the GPU
   Eigen::MatrixXd shown_skin_pose_;
 
   // pick-and-pull / lattice editing

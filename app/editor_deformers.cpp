@@ -13,9 +13,26 @@ namespace cw::app {
 
 using json = nlohmann::json;
 
-namespace {
-
 json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json points_json(const Eigen::MatrixXd& P) {
+  json points = json::array();
+  for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
+  return points;
+}
+
+Eigen::MatrixXd points_of_json(const json& list, const std::string& what) {
+  if (!list.is_array()) throw Error(what + " is not a list of [x, y, z] points");
+  Eigen::MatrixXd P(Eigen::Index(list.size()), 3);
+  for (size_t i = 0; i < list.size(); ++i) {
+    const json& p = list[i];
+    if (!p.is_array() || p.size() != 3) throw Error(what + " is not a list of [x, y, z] points");
+    for (int a = 0; a < 3; ++a) P(Eigen::Index(i), a) = p[size_t(a)].get<double>();
+  }
+  return P;
+}
+
+namespace {
 
 json& entry_at(json& document, int index) {
   json& list = document["deformers"];
@@ -38,6 +55,13 @@ int axis_index(const json& params) {
   return int(parse_axis(params["axis"].get<std::string>()));
 }
 
+// Parses without evaluating on the mesh (parse itself checks point counts, finite numbers and
+// polyline poses).
+std::shared_ptr<const DeformerStack> parse_document(const Scene& scene, const json& document) {
+  const std::string anchor = scene.path.empty() ? scene.mesh_file : scene.path;
+  return std::make_shared<const DeformerStack>(DeformerStack::parse(document.dump(), anchor));
+}
+
 }  // namespace
 
 json stack_document(const Scene& scene) {
@@ -51,8 +75,7 @@ Eigen::MatrixXd stack_input_positions(const Scene& scene) {
 }
 
 std::shared_ptr<const DeformerStack> stack_from_document(const Scene& scene, const json& document) {
-  const std::string anchor = scene.path.empty() ? scene.mesh_file : scene.path;
-  auto stack = std::make_shared<const DeformerStack>(DeformerStack::parse(document.dump(), anchor));
+  auto stack = parse_document(scene, document);
   // Parameters that only the mesh can check (a pick's vertex, a lattice's size) fail here, not later.
   (void)stack->apply(stack_input_positions(scene), scene.mesh->F);
   return stack;
@@ -103,10 +126,7 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
     entry["fit"] = "box";
     entry["origin"] = vec3_json(lattice.origin);
     entry["size"] = vec3_json(lattice.size);
-    json points = json::array();
-    const Eigen::MatrixXd P = lattice.rest_points();
-    for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
-    entry["points"] = points;
+    entry["points"] = points_json(lattice.rest_points());
   } else if (type == "polyline") {
     // A straight polyline through the middle of the mesh along its longest side, `count` points
     // (default 5), posed = rest; dragging its points bends the mesh.
@@ -116,9 +136,7 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
       count = int(params["count"].get<double>());
     }
     if (count < 2 || count > 64) throw Error("polyline count must be 2 to 64, got " + std::to_string(count));
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (half[a] > half[axis]) axis = a;
+    const int axis = longest_axis_segment(V).axis;
     json rest = json::array();
     for (int i = 0; i < count; ++i) {
       Eigen::Vector3d p = centre;
@@ -218,19 +236,12 @@ Lattice lattice_of_entry(const json& entry, const std::string& where) {
 
 Eigen::MatrixXd lattice_points_of_entry(const json& entry, const Lattice& lattice) {
   if (!entry.contains("points")) return lattice.rest_points();
-  const json& p = entry["points"];
-  Eigen::MatrixXd P(Eigen::Index(p.size()), 3);
-  for (size_t i = 0; i < p.size(); ++i)
-    for (int a = 0; a < 3; ++a) P(Eigen::Index(i), a) = p[i][size_t(a)].get<double>();
-  return P;
+  return points_of_json(entry["points"], "lattice \"points\"");
 }
 
 Eigen::MatrixXd control_points_of_entry(const json& entry, const std::string& where, std::array<int, 3>* dims) {
   if (entry.value("type", "") == "polyline") {
-    const json& p = entry.at("posed");
-    Eigen::MatrixXd P(Eigen::Index(p.size()), 3);
-    for (size_t i = 0; i < p.size(); ++i)
-      for (int a = 0; a < 3; ++a) P(Eigen::Index(i), a) = p[i][size_t(a)].get<double>();
+    const Eigen::MatrixXd P = points_of_json(entry.at("posed"), where + " \"posed\"");
     if (dims) *dims = {1, 1, int(P.rows())};  // a chain
     return P;
   }
@@ -249,10 +260,10 @@ std::shared_ptr<const DeformerStack> move_lattice_point(const Scene& scene, int 
     throw Error(std::string(polyline ? "polyline" : "lattice") + " point " + std::to_string(point) +
                 " does not exist (it has " + std::to_string(P.rows()) + " points)");
   P.row(point) += delta.transpose();
-  json points = json::array();
-  for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
-  entry[polyline ? "posed" : "points"] = points;
-  return stack_from_document(scene, document);
+  entry[polyline ? "posed" : "points"] = points_json(P);
+  // Moving a point changes nothing only the mesh can check, so a drag step is not evaluated here
+  // (the view evaluates it once, on the GPU for a lattice tail).
+  return parse_document(scene, document);
 }
 
 }  // namespace cw::app

@@ -3,7 +3,8 @@
 // (README's 'Deformer stack files') is the one truth: every edit reads the current stack as JSON, changes one
 // entry and parses the result into a new DeformerStack (copy-on-write), which a SetStack command then
 // installs, so undo/redo is the History's. Every function validates the new stack against the scene's
-// mesh (DeformerStack::apply) and throws cw::Error with the problem before anything changes.
+// mesh (DeformerStack::apply; a moved lattice or polyline point needs only the parse's checks) and
+// throws cw::Error with the problem before anything changes.
 //   add_deformer:  twist | taper | bend | lattice | polyline | pick with defaults fitted to the current deformed
 //                  mesh, then `params` (a JSON object) overriding fields.
 //   set_param:     one field of entry `index`.
@@ -38,6 +39,12 @@ std::shared_ptr<const DeformerStack> remove_deformer(const Scene& scene, int ind
 
 // A script/panel value: "1.5" -> number, "true"/"false" -> bool, "x,y,z" -> [x, y, z], else a string.
 nlohmann::json parse_param_value(const std::string& text);
+
+// Points in the stack's JSON: [x, y, z], and [[x, y, z], ...] for the rows of P.
+nlohmann::json vec3_json(const Eigen::Vector3d& v);
+nlohmann::json points_json(const Eigen::MatrixXd& P);
+// The rows of a [[x, y, z], ...] list; throws cw::Error("<what> is not a list of [x, y, z] points").
+Eigen::MatrixXd points_of_json(const nlohmann::json& list, const std::string& what);
 
 // Lattice entry `index` ("lattice" with "fit": "box"): the Lattice it describes and its posed points.
 Lattice lattice_of_entry(const nlohmann::json& entry, const std::string& where);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "app/editor_deformers.h"
 #include "core/error.h"
 #include "core/scene_animation.h"
 
@@ -16,8 +17,6 @@ namespace cw::app {
 using json = nlohmann::json;
 
 namespace {
-
-json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json rotations_json(const Eigen::MatrixXd& pose) {
   json rows = json::array();
@@ -73,13 +72,10 @@ void check_joint(const SkinState& skin, int joint) {
 }  // namespace
 
 BoneChainParams default_bone_chain(const Mesh& mesh, int bones) {
-  const Eigen::Vector3d lo = bbox_min(mesh.V), hi = bbox_max(mesh.V);
-  Eigen::Index axis = 0;
-  (hi - lo).maxCoeff(&axis);
+  const AxisSegment line = longest_axis_segment(mesh.V);
   BoneChainParams p;
-  p.start = p.end = 0.5 * (lo + hi);
-  p.start(axis) = lo(axis);
-  p.end(axis) = hi(axis);
+  p.start = line.start;
+  p.end = line.end;
   p.bones = bones;
   return p;
 }

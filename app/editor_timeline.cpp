@@ -55,12 +55,7 @@ void Editor::key_param(int entry, const std::string& field, double t) {
   if (e.contains(field) && e[field].is_number()) {
     value = Eigen::MatrixXd::Constant(1, 1, e[field].get<double>());
   } else if (e.contains(field) && e[field].is_array() && !e[field].empty()) {
-    value.resize(Eigen::Index(e[field].size()), 3);
-    for (size_t r = 0; r < e[field].size(); ++r) {
-      const nlohmann::json& p = e[field][r];
-      if (!p.is_array() || p.size() != 3) throw Error("key-param: field '" + field + "' is not a list of [x, y, z] points");
-      for (int c = 0; c < 3; ++c) value(Eigen::Index(r), c) = p[size_t(c)].get<double>();
-    }
+    value = points_of_json(e[field], "key-param: field '" + field + "'");
   } else {
     throw Error("key-param: deformer " + std::to_string(entry) + " has no numeric or point field '" + field + "'");
   }

@@ -22,7 +22,6 @@ using json = nlohmann::json;
 namespace {
 
 glm::vec3 to_glm(const Eigen::Vector3d& v) { return {float(v.x()), float(v.y()), float(v.z())}; }
-json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 double number_or(const json& entry, const char* key, double fallback) {
   auto it = entry.find(key);
@@ -403,10 +402,7 @@ void Editor::draw_deformer_panel() {
         if (ImGui::Button("Reset points"))
           attempt([&] {
             const Lattice lattice = lattice_of_entry(e, "lattice");
-            json points = json::array();
-            const Eigen::MatrixXd P = lattice.rest_points();
-            for (Eigen::Index r = 0; r < P.rows(); ++r) points.push_back(vec3_json(P.row(r).transpose()));
-            execute_stack(set_param(scene_, i, "points", points), "Reset lattice");
+            execute_stack(set_param(scene_, i, "points", points_json(lattice.rest_points())), "Reset lattice");
           });
       } else if (type == "polyline") {
         ImGui::TextDisabled("%d points, blend %.2f", int(e["posed"].size()), number_or(e, "blend", 0.25));

@@ -562,10 +562,7 @@ Eigen::MatrixXd DeformerStack::apply(const Eigen::MatrixXd& V, const Polygons& F
 }
 
 std::optional<DeformerStack::LinearTail> DeformerStack::linear_tail(const Eigen::MatrixXd& V, const Polygons& F) const {
-  if (!impl) return std::nullopt;
-  int last = -1;
-  for (int i = 0; i < static_cast<int>(impl->entries.size()); ++i)
-    if (impl->enabled[static_cast<size_t>(i)]) last = i;
+  const int last = last_enabled();
   if (last < 0) return std::nullopt;
   const Entry& tail = *impl->entries[static_cast<size_t>(last)];
   const auto* spec = std::get_if<LatticeSpec>(&tail.params);
@@ -596,6 +593,12 @@ std::string DeformerStack::type(int i) const {
 bool DeformerStack::enabled(int i) const {
   check_index(i, size());
   return impl->enabled[i];
+}
+
+int DeformerStack::last_enabled() const {
+  for (int i = size() - 1; i >= 0; --i)
+    if (impl->enabled[static_cast<size_t>(i)]) return i;
+  return -1;
 }
 
 void DeformerStack::set_enabled(int i, bool on) {

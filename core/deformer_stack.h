@@ -47,6 +47,7 @@ class DeformerStack {
   int size() const;
   std::string type(int index) const;  // "twist", "lattice", ...
   bool enabled(int index) const;
+  int last_enabled() const;  // index of the last enabled entry, -1 when none
   void set_enabled(int index, bool enabled);
   void move(int from, int to);  // reorder: the entry at `from` ends up at `to`
   void remove(int index);

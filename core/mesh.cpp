@@ -25,6 +25,18 @@ Eigen::Vector3d bbox_max(const Eigen::MatrixXd& P) {
 }
 double bbox_diagonal(const Eigen::MatrixXd& P) { return (bbox_max(P) - bbox_min(P)).norm(); }
 
+AxisSegment longest_axis_segment(const Eigen::MatrixXd& P) {
+  const Eigen::Vector3d lo = bbox_min(P), hi = bbox_max(P);
+  Eigen::Index axis = 0;
+  (hi - lo).maxCoeff(&axis);
+  AxisSegment s;
+  s.axis = static_cast<int>(axis);
+  s.start = s.end = 0.5 * (lo + hi);
+  s.start(axis) = lo(axis);
+  s.end(axis) = hi(axis);
+  return s;
+}
+
 Eigen::MatrixXd vertex_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
   for (Eigen::Index t = 0; t < T.rows(); ++t) {

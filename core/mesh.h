@@ -34,6 +34,13 @@ Eigen::MatrixXi triangulate(const Polygons& F);
 Eigen::Vector3d bbox_min(const Eigen::MatrixXd& P);
 Eigen::Vector3d bbox_max(const Eigen::MatrixXd& P);
 double bbox_diagonal(const Eigen::MatrixXd& P);
+// The bounding box's longest axis (the first of equal ones) and the segment along it through the box
+// centre, from the box's low side to its high side: the default line of bone chains and polylines.
+struct AxisSegment {
+  int axis = 0;
+  Eigen::Vector3d start, end;
+};
+AxisSegment longest_axis_segment(const Eigen::MatrixXd& P);
 
 // Area-weighted per-vertex normals of the triangulated faces (#V x 3, unit length, zero for isolated vertices).
 Eigen::MatrixXd vertex_normals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T);

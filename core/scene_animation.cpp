@@ -292,12 +292,8 @@ SceneAnimation parse_with(const json& doc, const Scene& scene, const Reader& r) 
     r.only(s, {"chain", "weights", "pose"}, S);
     SkeletonAnimation sk;
     // Default chain: along the mesh's longest bounding-box axis, through the box centre.
-    const Eigen::Vector3d lo = bbox_min(mesh.V), hi = bbox_max(mesh.V);
-    Eigen::Index axis;
-    (hi - lo).maxCoeff(&axis);
-    Eigen::Vector3d start = 0.5 * (lo + hi), end = start;
-    start(axis) = lo(axis);
-    end(axis) = hi(axis);
+    const AxisSegment line = longest_axis_segment(mesh.V);
+    Eigen::Vector3d start = line.start, end = line.end;
     int bones = 4;
     if (s.contains("chain")) {
       const json& c = s["chain"];
