@@ -26,6 +26,7 @@
 #include "core/gltf_animation_export.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
+#include "core/timeline.h"
 #include "render/image.h"
 
 namespace fs = std::filesystem;
@@ -182,19 +183,20 @@ void Editor::export_animation(const std::string& path) {
   if (!timeline_has_keys()) throw Error(path, "the timeline has no keys to export (key a pose or a parameter first)");
   if (!skin_active() && !scene_.binding_usable() && scene_.has_cage())
     throw Error(path, "the binding is not ready yet (wait for the bind to finish)");
-  const double fps = scene_.timeline.fps, end = timeline_end();
-  const int count = static_cast<int>(std::floor(end * fps + 1e-9)) + 1;
-  if (count > 10000) throw Error(path, std::to_string(count) + " frames at " + std::to_string(fps) + " fps: too many (at most 10000)");
+  Timeline sampling(path);  // frames 0 .. the last key at the timeline's fps
+  sampling.set_fps(scene_.timeline.fps);
+  sampling.set_range(0.0, timeline_end());
+  const int count = sampling.frame_count();
+  if (count > 10000)
+    throw Error(path, std::to_string(count) + " frames at " + std::to_string(scene_.timeline.fps) + " fps: too many (at most 10000)");
+  const std::vector<double> times = sampling.frame_times();
   Scene probe = scene_;
   SkinState probe_skin = skin_;
-  std::vector<double> times;
   std::vector<Eigen::MatrixXd> frames;
-  for (int k = 0; k < count; ++k) {
-    const double t = k / fps;
+  for (double t : times) {
     probe.timeline.time = t;
     apply_timeline(probe);  // as set_time does for the scene itself
     apply_skin_keys(probe_skin, t, probe.timeline.loop);
-    times.push_back(t);
     frames.push_back(positions_of(probe, probe_skin));
   }
   write_morph_animation(path, *scene_.mesh, times, frames);

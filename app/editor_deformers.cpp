@@ -13,14 +13,6 @@ namespace cw::app {
 
 using json = nlohmann::json;
 
-json vec3_json(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json points_json(const Eigen::MatrixXd& P) {
-  json points = json::array();
-  for (Eigen::Index i = 0; i < P.rows(); ++i) points.push_back(vec3_json(P.row(i).transpose()));
-  return points;
-}
-
 Eigen::MatrixXd points_of_json(const json& list, const std::string& what) {
   if (!list.is_array()) throw Error(what + " is not a list of [x, y, z] points");
   Eigen::MatrixXd P(Eigen::Index(list.size()), 3);
@@ -90,7 +82,7 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
   if (type == "twist" || type == "taper" || type == "bend") {
     const int axis = axis_index(params);
     entry["axis"] = axis_name(Axis(axis));
-    entry["origin"] = vec3_json(centre);
+    entry["origin"] = point_json(centre);
     if (type == "twist") {
       entry["k"] = 0.0;
     } else if (type == "taper") {
@@ -124,8 +116,8 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
     entry["dims"] = json::array({dims[0], dims[1], dims[2]});
     entry["interpolation"] = lattice_interpolation_name(interpolation);
     entry["fit"] = "box";
-    entry["origin"] = vec3_json(lattice.origin);
-    entry["size"] = vec3_json(lattice.size);
+    entry["origin"] = point_json(lattice.origin);
+    entry["size"] = point_json(lattice.size);
     entry["points"] = points_json(lattice.rest_points());
   } else if (type == "polyline") {
     // A straight polyline through the middle of the mesh along its longest side, `count` points
@@ -141,7 +133,7 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
     for (int i = 0; i < count; ++i) {
       Eigen::Vector3d p = centre;
       p[axis] = lo[axis] + (hi[axis] - lo[axis]) * i / (count - 1);
-      rest.push_back(vec3_json(p));
+      rest.push_back(point_json(p));
     }
     entry["rest"] = rest;
     entry["posed"] = rest;
@@ -149,7 +141,7 @@ std::shared_ptr<const DeformerStack> add_deformer(const Scene& scene, const std:
     entry["vertex"] = 0;
     entry["n"] = 4;
     entry["k"] = 1.0;
-    entry["delta"] = vec3_json(Eigen::Vector3d::Zero());
+    entry["delta"] = point_json(Eigen::Vector3d::Zero());
   } else {
     throw Error("add-deformer: unknown type '" + type + "' (twist, taper, bend, lattice, polyline, pick)");
   }

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "core/ffd_lattice.h"
+#include "core/json_points.h"
 #include "core/scene.h"
 
 namespace cw::app {
@@ -40,10 +41,7 @@ std::shared_ptr<const DeformerStack> remove_deformer(const Scene& scene, int ind
 // A script/panel value: "1.5" -> number, "true"/"false" -> bool, "x,y,z" -> [x, y, z], else a string.
 nlohmann::json parse_param_value(const std::string& text);
 
-// Points in the stack's JSON: [x, y, z], and [[x, y, z], ...] for the rows of P.
-nlohmann::json vec3_json(const Eigen::Vector3d& v);
-nlohmann::json points_json(const Eigen::MatrixXd& P);
-// The rows of a [[x, y, z], ...] list; throws cw::Error("<what> is not a list of [x, y, z] points").
+// The rows of a [[x, y, z], ...] list (core/json_points.h writes them); throws cw::Error("<what> is not a list of [x, y, z] points").
 Eigen::MatrixXd points_of_json(const nlohmann::json& list, const std::string& what);
 
 // Lattice entry `index` ("lattice" with "fit": "box"): the Lattice it describes and its posed points.

@@ -208,7 +208,7 @@ json skeleton_json(const SkinState& state) {
       keys.push_back({{"time", k.time}, {"rotations", rotations_json(k.value)},
                       {"interpolation", interpolation_name(k.interpolation)}});
   }
-  return {{"chain", {{"start", vec3_json(c.start)}, {"end", vec3_json(c.end)}, {"bones", c.bones}}},
+  return {{"chain", {{"start", point_json(c.start)}, {"end", point_json(c.end)}, {"bones", c.bones}}},
           {"weights", {{"power", c.power}, {"smoothing", c.smoothing}}},
           {"pose", {{"keys", keys}}}};
 }

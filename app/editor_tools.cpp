@@ -110,7 +110,7 @@ void Editor::pull(const Eigen::Vector3d& delta, bool continuing) {
   const std::string name = "Pull vertex " + std::to_string(pick_vertex_);
   if (!continuing || pull_entry_ < 0 || !scene_.stack || pull_entry_ >= scene_.stack->size()) {
     json params = {{"vertex", pick_vertex_}, {"n", pick_rings_}, {"k", double(pick_exponent_)},
-                   {"delta", vec3_json(delta)}};
+                   {"delta", point_json(delta)}};
     if (pick_euclidean_) {
       params["mode"] = "euclidean";
       params["radius"] = pick_radius_ > 0 ? double(pick_radius_) : 0.1 * bbox_diagonal(scene_.mesh->V);
@@ -121,7 +121,7 @@ void Editor::pull(const Eigen::Vector3d& delta, bool continuing) {
     pull_total_ = delta;
   } else {
     pull_total_ += delta;
-    execute_stack(set_param(scene_, pull_entry_, "delta", vec3_json(pull_total_)), name, "pull", true);
+    execute_stack(set_param(scene_, pull_entry_, "delta", point_json(pull_total_)), name, "pull", true);
   }
 }
 

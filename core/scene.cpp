@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_points.h"
 #include "core/scene_animation.h"
 #include "core/mesh_io.h"
 #include "core/resources.h"
@@ -287,14 +288,6 @@ Scene scene_from_files(const std::string& mesh_path, const std::string& cage_pat
 }
 
 // ---- writing ----
-
-static json point_json(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
-
-static json points_json(const Eigen::MatrixXd& P) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < P.rows(); ++i) a.push_back(point_json(P.row(i).transpose()));
-  return a;
-}
 
 static std::string relative_to(const std::string& file, const fs::path& dir) {
   const fs::path rel = fs::path(file).lexically_relative(dir);
