@@ -416,12 +416,11 @@ void SceneAnimation::bind(Scene& scene) {
   // One source of control points moves the mesh (case a); the rest compose after it.
   if ((skeleton ? 1 : 0) + (cage_pose ? 1 : 0) + (lattice ? 1 : 0) > 1)
     throw Error(source, "animation: use only one of skeleton, cage_pose and lattice");
-  rest_ = scene.mesh->V;
   mesh_ = scene.mesh;
   rest_cage_ = scene.has_cage() ? scene.cage->V : Eigen::MatrixXd();
   // Bind once; controls per frame.
   lbs_W_.reset();
-  if (skeleton) lbs_W_ = lbs_weight_matrix(rest_, skeleton->weights);
+  if (skeleton) lbs_W_ = lbs_weight_matrix(mesh_->V, skeleton->weights);
   if (cage_pose) {
     if (!scene.binding_usable()) bind_scene(scene);
     binding_ = scene.binding;
@@ -432,7 +431,7 @@ void SceneAnimation::bind(Scene& scene) {
 Eigen::MatrixXd SceneAnimation::positions_at(double t) const {
   if (!bound_) throw Error(source, "animation evaluated before bind()");
   const bool loop = timeline.loop();
-  Eigen::MatrixXd P = rest_;
+  Eigen::MatrixXd P = mesh_->V;
   if (lbs_W_) P = lbs_W_->apply(lbs_controls(skeleton->skeleton.skinning_transforms(skeleton->at(t, loop))));
   if (cage_pose) P = binding_->deform(cage_pose->evaluate(t, loop));
   if (lattice) P = lattice->deform(lattice_pose->evaluate(t, loop));

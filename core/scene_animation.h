@@ -87,8 +87,7 @@ struct SceneAnimation {
   Eigen::MatrixXd cage_at(double t) const;
 
  private:
-  Eigen::MatrixXd rest_;
-  std::shared_ptr<const Mesh> mesh_;  // for the stack's faces
+  std::shared_ptr<const Mesh> mesh_;  // the rest mesh (and the stack's faces)
   Eigen::MatrixXd rest_cage_;
   std::shared_ptr<const CageBinding> binding_;
   std::optional<WeightMatrix> lbs_W_;
