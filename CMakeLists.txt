@@ -37,7 +37,7 @@ find_package(benchmark REQUIRED)
 set(CAGEWARP_SOURCE_DIR_DEFINE CAGEWARP_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # ---- core: geometry, coordinates, weight matrices, file formats. No OpenGL. ----
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/*.cpp)
 add_library(cagewarp_core STATIC ${CORE_SOURCES})
 target_include_directories(cagewarp_core PUBLIC ${CMAKE_SOURCE_DIR})
 target_compile_definitions(cagewarp_core PUBLIC ${CAGEWARP_SOURCE_DIR_DEFINE})
@@ -55,11 +55,12 @@ if(RENDER_SOURCES)
 endif()
 
 # ---- app: the cagewarp executable (editor + batch commands) ----
-# The editor's document logic (edit commands + undo history, script parser, background binder)
+# The editor's document logic (edit commands + undo history, script parser, background binder, cage generator)
 # has no GL or ImGui, so it is a library the tests link directly.
 set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURCE_DIR}/app/script.cpp
                          ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp ${CMAKE_SOURCE_DIR}/app/editor_deformers.cpp
-                         ${CMAKE_SOURCE_DIR}/app/editor_skin.cpp)
+                         ${CMAKE_SOURCE_DIR}/app/editor_skin.cpp
+                         ${CMAKE_SOURCE_DIR}/app/cage_generator_job.cpp)
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
 target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
@@ -73,11 +74,15 @@ if(TARGET cagewarp_render)
 endif()
 
 # ---- asset generator (the default scene is made by this project) ----
+# Its pieces (shapes, meshing, the test meshes of the cage generator) are a library the tests and
+# benchmarks link; make_assets is the program that writes assets/.
 file(GLOB ASSETGEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/assets/generator/*.cpp)
-if(ASSETGEN_SOURCES)
-  add_executable(make_assets ${ASSETGEN_SOURCES})
-  target_link_libraries(make_assets PRIVATE cagewarp_core)
-endif()
+list(FILTER ASSETGEN_SOURCES EXCLUDE REGEX "make_assets\\.cpp$")
+add_library(cagewarp_assetgen STATIC ${ASSETGEN_SOURCES})
+target_compile_options(cagewarp_assetgen PRIVATE -Wall -Wextra)
+target_link_libraries(cagewarp_assetgen PUBLIC cagewarp_core)
+add_executable(make_assets ${CMAKE_SOURCE_DIR}/assets/generator/make_assets.cpp)
+target_link_libraries(make_assets PRIVATE cagewarp_assetgen)
 
 # ---- tests: one GoogleTest executable per tests/test_*.cpp ----
 enable_testing()
@@ -86,7 +91,7 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cagewarp_editor_model cagewarp_core GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE cagewarp_editor_model cagewarp_assetgen cagewarp_core GTest::gtest_main)
   if(TARGET cagewarp_render)
     target_link_libraries(${name} PRIVATE cagewarp_render)
   endif()
@@ -99,9 +104,6 @@ endforeach()
 if(TARGET make_assets AND TARGET test_assets)
   add_dependencies(test_assets make_assets)
   target_compile_definitions(test_assets PRIVATE CAGEWARP_MAKE_ASSETS="$<TARGET_FILE:make_assets>")
-  set(ASSETGEN_UNIT_SOURCES ${ASSETGEN_SOURCES})  # the generator's pieces, unit-tested directly
-  list(FILTER ASSETGEN_UNIT_SOURCES EXCLUDE REGEX "make_assets\\.cpp$")
-  target_sources(test_assets PRIVATE ${ASSETGEN_UNIT_SOURCES})
 endif()
 
 # ---- benchmarks (not tests): one executable per tests/bench/bench_*.cpp ----
@@ -112,7 +114,7 @@ endif()
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cagewarp_core benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE cagewarp_assetgen cagewarp_core benchmark::benchmark)
   if(TARGET cagewarp_render)
     target_link_libraries(${name} PRIVATE cagewarp_render)
   endif()

@@ -12,14 +12,15 @@
 #include <filesystem>
 #include <string>
 
+#include "app/cli_options.h"
 #include "app/commands.h"
-#include "core/cage_2d.h"
-#include "core/cage_binding.h"
-#include "core/cage_validation.h"
-#include "core/deformer_stack.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
+#include "core/geometry/cage_2d.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/geometry/cage_validation.h"
+#include "core/deformers/deformer_stack.h"
+#include "core/base/error.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
 
 namespace cw::app {
 
@@ -57,15 +58,6 @@ struct DeformArgs {
   bool coords_given = false, topk_given = false, grid_given = false, cache_given = false;
   bool keep_normals = false, quiet = false, help = false;
 };
-
-int parse_int(const std::string& option, const std::string& text, int min_value) {
-  char* end = nullptr;
-  errno = 0;
-  const long value = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE || value < min_value || value > 1000000000)
-    throw Error(option, "expects an integer >= " + std::to_string(min_value) + ", got '" + text + "'");
-  return static_cast<int>(value);
-}
 
 DeformArgs parse_args(int argc, char** argv) {
   DeformArgs a;
@@ -150,15 +142,6 @@ class BindProgress {
   int last_percent_ = -1;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
-
-void check_output_path(const std::string& path) {
-  check_mesh_extension(path);
-  namespace fs = std::filesystem;
-  const fs::path parent = fs::path(path).parent_path();
-  std::error_code ec;
-  if (!parent.empty() && !fs::is_directory(parent, ec)) throw Error(path, "output folder does not exist");
-  if (fs::is_directory(path, ec)) throw Error(path, "output path is a folder");
-}
 
 void check_finite(const Eigen::MatrixXd& V, const std::string& what) {
   if (!V.allFinite())
@@ -252,29 +235,17 @@ int deform(const DeformArgs& a) {
   return 0;
 }
 
-std::string one_line(std::string message) {
-  for (char& c : message)
-    if (c == '\n' || c == '\r') c = ' ';
-  return message;
-}
-
 }  // namespace
 
 int run_deform(int argc, char** argv) {
-  try {
+  return run_reporting_errors([&] {
     const DeformArgs args = parse_args(argc, argv);
     if (args.help) {
       std::fputs(kUsage, stdout);
       return 0;
     }
     return deform(args);
-  } catch (const Error& e) {
-    std::fprintf(stderr, "cagewarp: %s\n", one_line(e.what()).c_str());
-    return 1;
-  } catch (const std::bad_alloc&) {
-    std::fprintf(stderr, "cagewarp: out of memory\n");
-    return 1;
-  }
+  });
 }
 
 }  // namespace cw::app

@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "app/commands.h"
-#include "core/error.h"
-#include "core/gltf_animation_export.h"
-#include "core/resources.h"
-#include "core/scene.h"
-#include "core/scene_animation.h"
-#include "core/timeline.h"
+#include "core/base/error.h"
+#include "core/animation/gltf_animation_export.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
+#include "core/scene/scene_animation.h"
+#include "core/animation/timeline.h"
 
 namespace cw::app {
 namespace {

@@ -2,7 +2,7 @@
 // through EGL — no display needed. The mesh is deformed on the GPU by the binding's weight matrix (the
 // same path as the editor); a deformer stack runs on the CPU (cw::DeformerStack) and its positions go
 // through the renderer's set_deformed_positions. With --frames, frames of the scene's animation
-// (core/scene_animation.h, the same evaluation as export-anim) are rendered with one fixed camera;
+// (core/scene/scene_animation.h, the same evaluation as export-anim) are rendered with one fixed camera;
 // an animation that only moves the cage keeps W on the GPU and uploads C(t) per frame.
 // PNGs are written atomically. Output is deterministic (fixed MSAA, no time state).
 #include <algorithm>
@@ -17,15 +17,16 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_options.h"
 #include "app/commands.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/deformer_stack.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/scene.h"
-#include "core/scene_animation.h"
-#include "core/timeline.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/deformers/deformer_stack.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
+#include "core/scene/scene_animation.h"
+#include "core/animation/timeline.h"
 #include "render/camera.h"
 #include "render/context.h"
 #include "render/renderer.h"
@@ -79,21 +80,7 @@ struct RenderArgs {
 };
 
 float parse_float(const std::string& option, const std::string& text) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-    throw Error(option, "expects a number, got '" + text + "'");
-  return static_cast<float>(v);
-}
-
-int parse_int(const std::string& option, const std::string& text, int min_value) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(text.c_str(), &end, 10);
-  if (text.empty() || *end != '\0' || errno == ERANGE || v < min_value || v > 1000000000)
-    throw Error(option, "expects an integer >= " + std::to_string(min_value) + ", got '" + text + "'");
-  return static_cast<int>(v);
+  return static_cast<float>(parse_double(option, text));
 }
 
 void parse_size(const std::string& text, int& w, int& h) {

@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "core/error.h"
-#include "core/mesh_io.h"
+#include "core/base/error.h"
+#include "core/io/mesh_io.h"
 
 namespace cw::app {
 

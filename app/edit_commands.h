@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "core/box_cage.h"
-#include "core/scene.h"
+#include "core/geometry/box_cage.h"
+#include "core/scene/scene.h"
 
 namespace cw::app {
 

@@ -21,12 +21,12 @@
 #include <thread>
 
 #include "app/commands.h"
-#include "core/error.h"
-#include "core/euler_angles.h"
-#include "core/gltf_animation_export.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/timeline.h"
+#include "core/base/error.h"
+#include "core/animation/euler_angles.h"
+#include "core/animation/gltf_animation_export.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/animation/timeline.h"
 #include "render/image.h"
 
 namespace fs = std::filesystem;
@@ -96,6 +96,9 @@ void Editor::open_document(Scene scene) {
   scene_ = std::move(scene);
   history_.clear();
   binder_.cancel();  // a bind of the previous document is of no use any more
+  cage_job_.cancel();  // nor a cage generated for its mesh
+  cage_preview_.reset();
+  cage_error_.clear();
   have_request_ = false;
   bind_error_.clear();
   bind_seconds_ = 0.0;
@@ -228,7 +231,8 @@ bool Editor::in_view(float x, float y) const {
 }
 
 int Editor::pick_handle(float x, float y) const {
-  if (!scene_.has_cage() || skin_.present() || !in_view(x, y)) return -1;  // the cage is hidden under a skeleton
+  // The cage is hidden under a skeleton, and replaced by a generated cage's preview.
+  if (!scene_.has_cage() || skin_.present() || previewing_cage() || !in_view(x, y)) return -1;
   const glm::vec2 p = to_view(x, y);
   const float radius = (renderer_.style().handle_size * 0.5f + 5.0f) * ui_scale_;
   int best = -1;
@@ -260,7 +264,7 @@ void Editor::select_box(float x0, float y0, float x1, float y1, bool add) {
   const glm::vec2 a = to_view(std::min(x0, x1), std::min(y0, y1));
   const glm::vec2 b = to_view(std::max(x0, x1), std::max(y0, y1));
   std::vector<int> inside;
-  for (Eigen::Index i = 0; i < (skin_.present() ? 0 : scene_.posed_cage.rows()); ++i) {
+  for (Eigen::Index i = 0; i < (skin_.present() || previewing_cage() ? 0 : scene_.posed_cage.rows()); ++i) {
     bool front = false;
     const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
     if (front && s.z >= -1.0f && s.z <= 1.0f && s.x >= a.x && s.x <= b.x && s.y >= a.y && s.y <= b.y)
@@ -384,29 +388,7 @@ bool Editor::fast_gpu_weights(const CageBinding& binding) const {
 long long Editor::exact_gpu_weight_limit() const { return renderer_.software_rasterizer() ? 1'000'000 : 32'000'000; }
 
 void Editor::sync_renderer() {
-  if (shown_mesh_ != scene_.mesh) {
-    renderer_.set_mesh(*scene_.mesh);
-    shown_mesh_ = scene_.mesh;
-    shown_binding_.reset();
-    shown_skin_.reset();
-    shown_lattice_.reset();
-    shown_heatmap_column_ = -2;
-    shown_selection_ = {-1};  // set_mesh clears the renderer's selection: resend it
-    positions_dirty_ = true;
-  }
-  // Under a skeleton the cage is hidden: it does not move the mesh (app/editor_skin.h).
-  const std::shared_ptr<const Mesh> cage = skin_.present() ? nullptr : scene_.cage;
-  if (shown_cage_ != cage) {
-    if (cage) renderer_.set_cage(scene_.posed_cage, cage->F);
-    else renderer_.clear_cage();
-    shown_cage_ = cage;
-    shown_pose_ = scene_.posed_cage;
-    positions_dirty_ = true;
-  } else if (cage && shown_pose_ != scene_.posed_cage) {
-    renderer_.set_cage_positions(scene_.posed_cage);
-    shown_pose_ = scene_.posed_cage;
-    positions_dirty_ = true;
-  }
+  sync_mesh_and_cage();
   if (comparing()) {  // draw_comparison uploads each panel's positions itself
     if (shown_heatmap_column_ != -1) renderer_.set_heatmap_column(-1);
     shown_heatmap_column_ = -1;
@@ -417,29 +399,8 @@ void Editor::sync_renderer() {
     renderer_.set_hovered_handle(-1);
     return;
   }
-  if (compare_shown_) {  // back from the comparison: the renderer holds identity W and CPU positions
-    compare_shown_ = false;
-    renderer_.set_mesh(*scene_.mesh);
-    shown_binding_.reset();
-    shown_skin_.reset();
-    shown_lattice_.reset();
-    shown_stack_ = false;
-    shown_heatmap_column_ = -2;
-    shown_selection_ = {-1};
-    shown_falloff_key_.clear();
-    positions_dirty_ = true;
-  }
-  if (scene_.stack != shown_stack_ptr_) {  // an edited, undone or redone deformer stack
-    shown_stack_ptr_ = scene_.stack;
-    positions_dirty_ = true;
-    shown_falloff_key_.clear();
-  }
-  const bool use_stack = scene_.stack && scene_.stack->size() > 0 && apply_stack_;
-  if (use_stack != shown_stack_) {
-    shown_stack_ = use_stack;
-    positions_dirty_ = true;
-    if (!use_stack) shown_binding_.reset(), shown_skin_.reset(), shown_lattice_.reset();  // back to the cage's or skin's W
-  }
+  if (compare_shown_) leave_comparison();
+  const bool use_stack = sync_stack_state();
   const bool usable = scene_.binding_usable();
   const bool skinned = skin_active();
   if (seen_skin_ != skin_.binding || shown_skin_pose_.rows() != skin_.pose.rows() ||
@@ -449,31 +410,7 @@ void Editor::sync_renderer() {
     positions_dirty_ = true;
   }
   if (use_stack) {
-    if (positions_dirty_) {
-      try {
-        // A stack ending in a lattice keeps that lattice's W on the GPU: dragging its points uploads
-        // only the controls. Any other stack is drawn from CPU positions (W = identity).
-        const Eigen::MatrixXd input = stack_input_of(scene_, skin_);
-        const auto tail = scene_.stack->linear_tail(input, scene_.mesh->F);
-        if (tail) {
-          if (shown_lattice_ != tail->binding) {
-            renderer_.set_weights(tail->binding->W);
-            shown_lattice_ = tail->binding;
-            shown_heatmap_column_ = -2;
-          }
-          renderer_.set_controls(tail->controls);
-        } else {
-          renderer_.set_deformed_positions(scene_.stack->apply(input, scene_.mesh->F));  // = current_positions()
-          shown_lattice_.reset();
-        }
-      } catch (const Error& e) {
-        show_error(e.what());
-        apply_stack_ = false;
-        shown_lattice_.reset();
-      }
-      shown_binding_.reset();
-      shown_skin_.reset();
-    }
+    if (positions_dirty_) upload_stack_deformation();
   } else if (skinned) {
     // LBS through the same W-in-TBO path: W once per chain, C = lbs_controls(pose) per pose change.
     if (shown_skin_ != skin_.binding) {
@@ -485,32 +422,7 @@ void Editor::sync_renderer() {
     }
     if (positions_dirty_) renderer_.set_controls(skin_controls(skin_));
   } else if (usable) {
-    const CageBinding& binding = *scene_.binding;
-    const bool fast = fast_gpu_weights(binding);
-    if (shown_binding_ != scene_.binding || fast != bool(drag_weights_)) {
-      if (fast && drag_weights_for_ != scene_.binding) {
-        drag_weights_for_ = scene_.binding;  // kept across switches to a stack or skin and back
-        drag_weights_ = std::make_shared<const WeightMatrix>(binding.W.top_k(kDragTopK, true, scene_.cage->V.rows()));
-      }
-      if (!fast) drag_weights_.reset(), drag_weights_for_.reset();
-      renderer_.set_weights(fast ? *drag_weights_ : binding.W);
-      offsets_controls_.resize(0, 3);
-      shown_binding_ = scene_.binding;
-      shown_skin_.reset();
-      shown_heatmap_column_ = -2;
-      positions_dirty_ = true;
-    }
-    if (positions_dirty_ || drag_weights_) {
-      const Eigen::MatrixXd C = binding.controls(scene_.posed_cage);
-      if (positions_dirty_) renderer_.set_controls(C);
-      // Refreshed when no handle drag is live, and once at the start of a drag that began before
-      // this binding was shown.
-      if (drag_weights_ && (drag_ != Drag::Handles || offsets_controls_.rows() == 0) &&
-          (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
-        renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
-        offsets_controls_ = C;
-      }
-    }
+    upload_cage_binding();
   } else if (shown_binding_ || shown_skin_) {
     // The binding no longer fits (new cage or mesh): show the rest mesh until the new one is ready.
     renderer_.set_mesh(*scene_.mesh);
@@ -520,7 +432,135 @@ void Editor::sync_renderer() {
     shown_selection_ = {-1};
   }
   positions_dirty_ = false;
+  sync_heatmap(usable, use_stack, skinned);
+  const std::vector<int> selection = previewing_cage() ? std::vector<int>{} : scene_.selection;
+  if (shown_selection_ != selection) {
+    renderer_.set_selected_handles(selection);
+    shown_selection_ = selection;
+  }
+  renderer_.set_hovered_handle(hovered_);
+}
 
+// The renderer's mesh and cage as in the scene (a new mesh resends everything; a posed cage only its
+// positions).
+void Editor::sync_mesh_and_cage() {
+  if (shown_mesh_ != scene_.mesh) {
+    renderer_.set_mesh(*scene_.mesh);
+    shown_mesh_ = scene_.mesh;
+    shown_binding_.reset();
+    shown_skin_.reset();
+    shown_lattice_.reset();
+    shown_heatmap_column_ = -2;
+    shown_selection_ = {-1};  // set_mesh clears the renderer's selection: resend it
+    positions_dirty_ = true;
+  }
+  // Under a skeleton the cage is hidden: it does not move the mesh (app/editor_skin.h). A generated
+  // cage's preview is drawn at rest instead of the scene's cage until it is accepted or discarded.
+  const bool preview = previewing_cage();
+  const std::shared_ptr<const Mesh> cage = preview ? cage_preview_->cage : skin_.present() ? nullptr : scene_.cage;
+  const Eigen::MatrixXd& posed = preview ? cage->V : scene_.posed_cage;
+  if (shown_cage_ != cage) {
+    if (cage) renderer_.set_cage(posed, cage->F);
+    else renderer_.clear_cage();
+    shown_cage_ = cage;
+    shown_pose_ = posed;
+    positions_dirty_ = true;
+  } else if (cage && shown_pose_ != posed) {
+    renderer_.set_cage_positions(posed);
+    shown_pose_ = posed;
+    positions_dirty_ = true;
+  }
+}
+
+// Back from the comparison: the renderer holds identity W and CPU positions.
+void Editor::leave_comparison() {
+  compare_shown_ = false;
+  renderer_.set_mesh(*scene_.mesh);
+  shown_binding_.reset();
+  shown_skin_.reset();
+  shown_lattice_.reset();
+  shown_stack_ = false;
+  shown_heatmap_column_ = -2;
+  shown_selection_ = {-1};
+  shown_falloff_key_.clear();
+  positions_dirty_ = true;
+}
+
+// Notes an edited, undone or redone deformer stack and whether it applies; returns whether it does.
+bool Editor::sync_stack_state() {
+  if (scene_.stack != shown_stack_ptr_) {  // an edited, undone or redone deformer stack
+    shown_stack_ptr_ = scene_.stack;
+    positions_dirty_ = true;
+    shown_falloff_key_.clear();
+  }
+  const bool use_stack = scene_.stack && scene_.stack->size() > 0 && apply_stack_;
+  if (use_stack != shown_stack_) {
+    shown_stack_ = use_stack;
+    positions_dirty_ = true;
+    if (!use_stack) shown_binding_.reset(), shown_skin_.reset(), shown_lattice_.reset();  // back to the cage's or skin's W
+  }
+  return use_stack;
+}
+
+// A stack ending in a lattice keeps that lattice's W on the GPU: dragging its points uploads only the
+// controls. Any other stack is drawn from CPU positions (W = identity).
+void Editor::upload_stack_deformation() {
+  try {
+    const Eigen::MatrixXd input = stack_input_of(scene_, skin_);
+    const auto tail = scene_.stack->linear_tail(input, scene_.mesh->F);
+    if (tail) {
+      if (shown_lattice_ != tail->binding) {
+        renderer_.set_weights(tail->binding->W);
+        shown_lattice_ = tail->binding;
+        shown_heatmap_column_ = -2;
+      }
+      renderer_.set_controls(tail->controls);
+    } else {
+      renderer_.set_deformed_positions(scene_.stack->apply(input, scene_.mesh->F));  // = current_positions()
+      shown_lattice_.reset();
+    }
+  } catch (const Error& e) {
+    show_error(e.what());
+    apply_stack_ = false;
+    shown_lattice_.reset();
+  }
+  shown_binding_.reset();
+  shown_skin_.reset();
+}
+
+// The cage binding's W (or its top-16 while dragging, plus offsets) once per binding, C per pose.
+void Editor::upload_cage_binding() {
+  const CageBinding& binding = *scene_.binding;
+  const bool fast = fast_gpu_weights(binding);
+  if (shown_binding_ != scene_.binding || fast != bool(drag_weights_)) {
+    if (fast && drag_weights_for_ != scene_.binding) {
+      drag_weights_for_ = scene_.binding;  // kept across switches to a stack or skin and back
+      drag_weights_ = std::make_shared<const WeightMatrix>(binding.W.top_k(kDragTopK, true, scene_.cage->V.rows()));
+    }
+    if (!fast) drag_weights_.reset(), drag_weights_for_.reset();
+    renderer_.set_weights(fast ? *drag_weights_ : binding.W);
+    offsets_controls_.resize(0, 3);
+    shown_binding_ = scene_.binding;
+    shown_skin_.reset();
+    shown_heatmap_column_ = -2;
+    positions_dirty_ = true;
+  }
+  if (positions_dirty_ || drag_weights_) {
+    const Eigen::MatrixXd C = binding.controls(scene_.posed_cage);
+    if (positions_dirty_) renderer_.set_controls(C);
+    // Refreshed when no handle drag is live, and once at the start of a drag that began before
+    // this binding was shown.
+    if (drag_weights_ && (drag_ != Drag::Handles || offsets_controls_.rows() == 0) &&
+        (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
+      renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
+      offsets_controls_ = C;
+    }
+  }
+}
+
+// The heatmap: the pending pull's falloff, else the weight column of the selected handle, bone or
+// lattice point.
+void Editor::sync_heatmap(bool usable, bool use_stack, bool skinned) {
   // Pick-and-pull shows the next pull's falloff S on the mesh instead of a weight column.
   if (tool_ == Tool::Pull && pick_vertex_ >= 0 && pick_vertex_ < scene_.mesh->num_vertices()) {
     const std::string key = std::to_string(pick_vertex_) + ":" + std::to_string(pick_rings_) + ":" +
@@ -555,11 +595,6 @@ void Editor::sync_renderer() {
     }
     shown_heatmap_column_ = column;
   }
-  if (shown_selection_ != scene_.selection) {
-    renderer_.set_selected_handles(scene_.selection);
-    shown_selection_ = scene_.selection;
-  }
-  renderer_.set_hovered_handle(hovered_);
 }
 
 // ---- input ----
@@ -768,6 +803,7 @@ void Editor::frame() {
   handle_shortcuts();
   handle_viewport_input();
   sync_binding();
+  sync_cage_generation();
   sync_skin();
   scene_.sanitize_selection();
   try {
@@ -827,203 +863,175 @@ void Editor::capture_screenshot(int fb_width, int fb_height) {
 
 // ---- scripted mode ----
 
+// Renders frames until no bind or cage generation is pending (both run off the UI thread, as in
+// interactive use).
+void Editor::settle_frames(int frames) {
+  for (int f = 0; f < frames || binder_.pending() || cage_job_.pending(); ++f) {
+    window_.poll_events();
+    frame();
+    if (binder_.busy() || cage_job_.pending()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path) {
-  auto settle = [&](int frames) {
-    // Render frames until no bind is pending (binds run off the UI thread, as in interactive use).
-    for (int f = 0; f < frames || binder_.pending(); ++f) {
-      window_.poll_events();
-      frame();
-      if (binder_.busy()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-  };
   scripted_ = true;
   offer_box_cage_ = false;
-  settle(3);
+  settle_frames(3);
   for (const ScriptCommand& c : commands) {
     const std::string where = script_path + ":" + std::to_string(c.line);
     try {
       if (!bind_error_.empty() && scene_.has_cage() && !scene_.binding_usable())
         throw Error("the scene could not be bound: " + bind_error_);
-      const auto& n = c.numbers;
       const std::string& v = c.verb;
-      if (v == "select" || v == "select-add") {
-        std::vector<int> idx;
-        for (double x : n) idx.push_back(int(x));
-        select(idx, v == "select-add");
-      } else if (v == "select-none") {
-        scene_.selection.clear();
-      } else if (v == "select-box") {
-        select_box(float(n[0]), float(n[1]), float(n[2]), float(n[3]), false);
-      } else if (v == "click") {
-        click(float(n[0]), float(n[1]), c.text == "shift");
-      } else if (v == "click-handle") {
-        const int i = int(n[0]);
-        if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
-        bool front = false;
-        const glm::vec3 s =
-            camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
-        if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
-        click(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f, false);  // a pixel off centre, as a hand would
-        if (scene_.selection.empty()) throw Error("click on handle " + std::to_string(i) + " picked nothing");
-      } else if (v == "drag") {
-        if (scene_.selection.empty()) throw Error("drag: no handles selected");
-        const Eigen::Vector3d step = Eigen::Vector3d(n[0], n[1], n[2]) / 4.0;
-        for (int k = 0; k < 4; ++k) {  // several merged steps, like a mouse drag
-          execute(make_move_handles(scene_, scene_.selection, step), true);
-          settle(1);
-        }
-        history_.close_merge();
-      } else if (v == "drag-screen") {
-        drag_screen(float(n[0]), float(n[1]));
-      } else if (v == "set-position") {
-        execute(make_set_position(scene_, int(n[0]), Eigen::Vector3d(n[1], n[2], n[3])));
-      } else if (v == "reset-pose") {
-        if (skin_.present()) reset_skeleton_pose();  // the skeleton is the control source while present
-        else execute(make_reset_pose(scene_));
-      } else if (v == "undo") {
-        if (!history_.can_undo()) throw Error("undo: nothing to undo");
-        undo();
-      } else if (v == "redo") {
-        if (!history_.can_redo()) throw Error("redo: nothing to redo");
-        redo();
-      } else if (v == "method") {
-        execute(make_set_method(scene_, parse_coord_method(c.text)));
-        settle(2);
-        if (!bind_error_.empty()) throw Error("method " + c.text + ": " + bind_error_);
-      } else if (v == "box-cage") {
-        box_subdivisions_ = int(n[0]);
-        execute(make_create_box_cage(scene_, box_subdivisions_));
-      } else if (v == "open") {
-        open_path(c.text);
-      } else if (v == "load-cage") {
-        execute(make_load_cage(scene_, c.text));
-      } else if (v == "load-pose") {
-        execute(make_load_pose(scene_, c.text));
-      } else if (v == "camera") {
-        camera_.yaw = float(n[0]);
-        camera_.pitch = float(std::clamp(n[1], -89.0, 89.0));
-        if (n.size() > 2) camera_.distance = float(n[2]);
-      } else if (v == "frame-all") {
-        frame_all();
-      } else if (v == "frame-selection") {
-        frame_selection();
-      } else if (v == "heatmap") {
-        show_heatmap_ = c.text == "on";
-      } else if (v == "gpu-weights") {
-        gpu_weights_mode_ = c.text == "fast" ? GpuWeights::Fast : c.text == "exact" ? GpuWeights::Exact : GpuWeights::Auto;
-      } else if (v == "expect-gpu-weights") {
-        settle(1);
-        const std::string held = drag_weights_ ? "top-" + std::to_string(kDragTopK) : "full";
-        if (held != c.text) throw Error("expected GPU weights " + c.text + ", the renderer holds " + held);
-      } else if (v == "export") {
-        export_deformed(c.text);
-      } else if (v == "export-animation") {
-        export_animation(c.text);
-      } else if (v == "screenshot") {
-        screenshot_error_.clear();
-        request_screenshot(c.text);  // captured at the end of the next frame, UI included
-        settle(1);
-        if (!screenshot_error_.empty()) throw Error(screenshot_error_);
-      } else if (v == "save-scene") {
-        save_scene_as(c.text);
-      } else if (v == "wait") {
-        settle(int(n[0]));
-      } else if (v == "expect-selected") {
-        if (scene_.selection.size() != size_t(n[0]))
-          throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
-                      std::to_string(scene_.selection.size()));
-      } else if (v == "check-gpu") {
-        // What is drawn (GPU skinning by W) must be what export writes (CPU W*C).
-        const Eigen::MatrixXd cpu = current_positions();
-        const Eigen::MatrixXd gpu = renderer_.read_back_deformed_positions().cast<double>();
-        if (gpu.rows() != cpu.rows()) throw Error("check-gpu: the renderer holds a different mesh");
-        const double err = (gpu - cpu).cwiseAbs().maxCoeff();
-        const double tol = 1e-4 * std::max(bbox_diagonal(cpu), 1e-9);
-        if (!(err <= tol))
-          throw Error("check-gpu: GPU and CPU positions differ by " + std::to_string(err) + " (tolerance " +
-                      std::to_string(tol) + ")");
+      if (v == "quit") return 0;
+      if (v == "wait") {
+        settle_frames(int(c.numbers[0]));
       } else if (v == "add-deformer" || v == "set-param" || v == "toggle-deformer" || v == "move-deformer" ||
                  v == "remove-deformer" || v == "expect-deformers" || v == "tool" || v == "pick" ||
                  v == "pick-at" || v == "pull" || v == "set-falloff" || v == "falloff-euclidean" ||
                  v == "move-lattice-point") {
         run_deformer_script_command(c);
-      } else if (v == "compare") {
-        std::istringstream words(c.text);
-        bool original = false;
-        std::vector<CoordMethod> methods;
-        for (std::string w; words >> w;) {
-          if (w == "off") continue;
-          if (w == "original") original = true;
-          else methods.push_back(parse_coord_method(w));
-        }
-        set_comparison(original, methods);
-      } else if (v == "bone-chain") {
-        create_bone_chain(parse_bone_chain_args(c.text, *scene_.mesh));
-      } else if (v == "remove-skeleton") {
-        remove_skeleton();
-      } else if (v == "select-joint") {
-        select_joint(int(n[0]));
-      } else if (v == "click-joint") {
-        const int j = int(n[0]);
-        Eigen::MatrixXd joints, tips;
-        if (j >= skin_.bones()) throw Error("click-joint: joint " + std::to_string(j) + " does not exist");
-        posed_bones(skin_, joints, tips);
-        bool front = false;
-        const glm::vec3 s = camera_.project(to_glm(joints.row(j).transpose()), view_w_, view_h_, &front);
-        if (!front) throw Error("joint " + std::to_string(j) + " is behind the camera");
-        const int hit = pick_joint(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f);  // a pixel off centre
-        if (hit < 0) throw Error("click on joint " + std::to_string(j) + " picked nothing");
-        select_joint(hit);
-      } else if (v == "expect-joint") {
-        if (joint_ != int(n[0]))
-          throw Error("expected joint " + std::to_string(int(n[0])) + " selected, have " + std::to_string(joint_));
-      } else if (v == "pose-joint") {
-        set_joint_rotation(int(n[0]), Eigen::Vector4d(n[1], n[2], n[3], n[4]), false);
-      } else if (v == "pose-joint-euler") {
-        set_joint_rotation(int(n[0]), axis_angle_from_euler_xyz(Eigen::Vector3d(n[1], n[2], n[3])), false);
-      } else if (v == "drag-joint") {
-        drag_joint(int(n[0]), float(n[1]), float(n[2]));
-      } else if (v == "view-2d") {
-        set_view_2d(c.text == "on");
-      } else if (v == "key-pose") {
-        key_pose(n.empty() ? scene_.timeline.time : n[0]);
-      } else if (v == "key-param") {
-        std::istringstream words(c.text);
-        int entry = -1;
-        std::string field;
-        double t = scene_.timeline.time;
-        if (!(words >> entry >> field)) throw Error("key-param: expected ENTRY FIELD [TIME]");
-        if (!(words >> t)) t = scene_.timeline.time;
-        key_param(entry, field, t);
-      } else if (v == "delete-key") {
-        delete_keys_at(n.empty() ? scene_.timeline.time : n[0]);
-      } else if (v == "time") {
-        set_time(n[0]);
-      } else if (v == "play") {
-        set_playing(true);
-        if (!playing_) throw Error("play: the timeline has no keys");
-      } else if (v == "pause") {
-        set_playing(false);
-      } else if (v == "fps") {
-        if (!(n[0] > 0)) throw Error("fps must be positive");
-        scene_.timeline.fps = n[0];
-      } else if (v == "loop") {
-        scene_.timeline.loop = c.text == "on";
-      } else if (v == "expect-time") {
-        if (std::abs(scene_.timeline.time - n[0]) > 1e-6)
-          throw Error("expected time " + std::to_string(n[0]) + ", have " + std::to_string(scene_.timeline.time));
-      } else if (v == "quit") {
-        return 0;
-      } else {
+      } else if (!run_scene_script_command(c) && !run_view_script_command(c) && !run_skin_script_command(c) &&
+                 !run_timeline_script_command(c) && !run_cage_script_command(c)) {
         throw Error("command '" + v + "' is not implemented");
       }
-      settle(1);
+      settle_frames(1);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "cagewarp: %s: %s\n", where.c_str(), e.what());
       return 1;
     }
   }
   return 0;
+}
+
+// Script verbs that select and edit: select, select-add, select-none, select-box, click, click-handle,
+// expect-selected, drag, drag-screen, set-position, reset-pose, undo, redo, method, box-cage, open,
+// load-cage, load-pose. Returns false for any other verb.
+bool Editor::run_scene_script_command(const ScriptCommand& c) {
+  const auto& n = c.numbers;
+  const std::string& v = c.verb;
+  if (v == "select" || v == "select-add") {
+    std::vector<int> idx;
+    for (double x : n) idx.push_back(int(x));
+    select(idx, v == "select-add");
+  } else if (v == "select-none") {
+    scene_.selection.clear();
+  } else if (v == "select-box") {
+    select_box(float(n[0]), float(n[1]), float(n[2]), float(n[3]), false);
+  } else if (v == "click") {
+    click(float(n[0]), float(n[1]), c.text == "shift");
+  } else if (v == "click-handle") {
+    const int i = int(n[0]);
+    if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
+    bool front = false;
+    const glm::vec3 s =
+        camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+    if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
+    click(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f, false);  // a pixel off centre, as a hand would
+    if (scene_.selection.empty()) throw Error("click on handle " + std::to_string(i) + " picked nothing");
+  } else if (v == "expect-selected") {
+    if (scene_.selection.size() != size_t(n[0]))
+      throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
+                  std::to_string(scene_.selection.size()));
+  } else if (v == "drag") {
+    if (scene_.selection.empty()) throw Error("drag: no handles selected");
+    const Eigen::Vector3d step = Eigen::Vector3d(n[0], n[1], n[2]) / 4.0;
+    for (int k = 0; k < 4; ++k) {  // several merged steps, like a mouse drag
+      execute(make_move_handles(scene_, scene_.selection, step), true);
+      settle_frames(1);
+    }
+    history_.close_merge();
+  } else if (v == "drag-screen") {
+    drag_screen(float(n[0]), float(n[1]));
+  } else if (v == "set-position") {
+    execute(make_set_position(scene_, int(n[0]), Eigen::Vector3d(n[1], n[2], n[3])));
+  } else if (v == "reset-pose") {
+    if (skin_.present()) reset_skeleton_pose();  // the skeleton is the control source while present
+    else execute(make_reset_pose(scene_));
+  } else if (v == "undo") {
+    if (!history_.can_undo()) throw Error("undo: nothing to undo");
+    undo();
+  } else if (v == "redo") {
+    if (!history_.can_redo()) throw Error("redo: nothing to redo");
+    redo();
+  } else if (v == "method") {
+    execute(make_set_method(scene_, parse_coord_method(c.text)));
+    settle_frames(2);
+    if (!bind_error_.empty()) throw Error("method " + c.text + ": " + bind_error_);
+  } else if (v == "box-cage") {
+    box_subdivisions_ = int(n[0]);
+    execute(make_create_box_cage(scene_, box_subdivisions_));
+  } else if (v == "open") {
+    open_path(c.text);
+  } else if (v == "load-cage") {
+    execute(make_load_cage(scene_, c.text));
+  } else if (v == "load-pose") {
+    execute(make_load_pose(scene_, c.text));
+  } else {
+    return false;
+  }
+  return true;
+}
+
+// Script verbs for the view and what it shows or writes: camera, frame-all, frame-selection, heatmap,
+// gpu-weights, expect-gpu-weights, compare, view-2d, check-gpu, screenshot, export, export-animation,
+// save-scene. Returns false for any other verb.
+bool Editor::run_view_script_command(const ScriptCommand& c) {
+  const auto& n = c.numbers;
+  const std::string& v = c.verb;
+  if (v == "camera") {
+    camera_.yaw = float(n[0]);
+    camera_.pitch = float(std::clamp(n[1], -89.0, 89.0));
+    if (n.size() > 2) camera_.distance = float(n[2]);
+  } else if (v == "frame-all") {
+    frame_all();
+  } else if (v == "frame-selection") {
+    frame_selection();
+  } else if (v == "heatmap") {
+    show_heatmap_ = c.text == "on";
+  } else if (v == "gpu-weights") {
+    gpu_weights_mode_ = c.text == "fast" ? GpuWeights::Fast : c.text == "exact" ? GpuWeights::Exact : GpuWeights::Auto;
+  } else if (v == "expect-gpu-weights") {
+    settle_frames(1);
+    const std::string held = drag_weights_ ? "top-" + std::to_string(kDragTopK) : "full";
+    if (held != c.text) throw Error("expected GPU weights " + c.text + ", the renderer holds " + held);
+  } else if (v == "compare") {
+    std::istringstream words(c.text);
+    bool original = false;
+    std::vector<CoordMethod> methods;
+    for (std::string w; words >> w;) {
+      if (w == "off") continue;
+      if (w == "original") original = true;
+      else methods.push_back(parse_coord_method(w));
+    }
+    set_comparison(original, methods);
+  } else if (v == "view-2d") {
+    set_view_2d(c.text == "on");
+  } else if (v == "check-gpu") {
+    // What is drawn (GPU skinning by W) must be what export writes (CPU W*C).
+    const Eigen::MatrixXd cpu = current_positions();
+    const Eigen::MatrixXd gpu = renderer_.read_back_deformed_positions().cast<double>();
+    if (gpu.rows() != cpu.rows()) throw Error("check-gpu: the renderer holds a different mesh");
+    const double err = (gpu - cpu).cwiseAbs().maxCoeff();
+    const double tol = 1e-4 * std::max(bbox_diagonal(cpu), 1e-9);
+    if (!(err <= tol))
+      throw Error("check-gpu: GPU and CPU positions differ by " + std::to_string(err) + " (tolerance " +
+                  std::to_string(tol) + ")");
+  } else if (v == "screenshot") {
+    screenshot_error_.clear();
+    request_screenshot(c.text);  // captured at the end of the next frame, UI included
+    settle_frames(1);
+    if (!screenshot_error_.empty()) throw Error(screenshot_error_);
+  } else if (v == "export") {
+    export_deformed(c.text);
+  } else if (v == "export-animation") {
+    export_animation(c.text);
+  } else if (v == "save-scene") {
+    save_scene_as(c.text);
+  } else {
+    return false;
+  }
+  return true;
 }
 
 // ---- entry point ----

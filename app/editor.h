@@ -14,11 +14,12 @@
 #include <string>
 #include <vector>
 
+#include "app/cage_generator_job.h"
 #include "app/edit_commands.h"
 #include "app/editor_binder.h"
 #include "app/editor_skin.h"
 #include "app/script.h"
-#include "core/scene.h"
+#include "core/scene/scene.h"
 #include "render/camera.h"
 #include "render/context.h"
 #include "render/renderer.h"
@@ -34,8 +35,8 @@ class Editor {
   // One frame: events already polled; builds the UI, handles input, draws, swaps.
   void frame();
   bool wants_quit() const { return quit_; }
-  // True while something changes on its own (a bind in progress, a drag): keep drawing frames.
-  bool animating() const { return binder_.pending() || drag_ != Drag::None || playing_; }
+  // True while something changes on its own (a bind or cage generation in progress, a drag): keep drawing frames.
+  bool animating() const { return binder_.pending() || cage_job_.pending() || drag_ != Drag::None || playing_; }
 
   // Scripted mode: runs `commands` one per frame (waiting for binds), then returns the exit code.
   int run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path);
@@ -50,7 +51,7 @@ class Editor {
   void open_path(const std::string& path);  // .json scene, or a mesh as a new document
   void export_deformed(const std::string& path);
   // The timeline as an animated glTF (.glb/.gltf): the mesh exactly as shown at every frame from 0 to
-  // the last key at the timeline's fps, as morph targets (core/gltf_animation_export). The scene is
+  // the last key at the timeline's fps, as morph targets (core/animation/gltf_animation_export). The scene is
   // sampled on a copy, so the current time and pose stay as they are.
   void export_animation(const std::string& path);
   void save_scene_as(const std::string& path);
@@ -64,6 +65,16 @@ class Editor {
   void frame_all();
   void frame_selection();
   void set_heatmap(bool on) { show_heatmap_ = on; }
+
+  // ---- automatic cages (app/editor_cage.cpp): generated off the UI thread, previewed, then accepted ----
+  // Starts cw::generate_cage for the current mesh (a running generation is cancelled). When it is
+  // done, the cage is shown as a preview (not the scene's cage) until accepted or discarded; a failure
+  // becomes the status message and leaves the scene as it was.
+  void start_cage_generation(const CageGenerationOptions& options);
+  void cancel_cage_generation() { cage_job_.cancel(); }
+  // The previewed cage becomes the rest cage, the pose reset to it (like a box cage): one undo step.
+  void accept_generated_cage();
+  void discard_generated_cage();
 
   // ---- deformer stack, pick-and-pull, lattices (app/editor_deformers.h builds the new stacks) ----
   // Installs a new stack through the History (`kind` non-empty + mergeable: one undo step per drag).
@@ -111,6 +122,13 @@ class Editor {
   // per-frame pieces
   void sync_binding();
   void sync_renderer();
+  // sync_renderer's steps (app/editor.cpp)
+  void sync_mesh_and_cage();
+  void leave_comparison();
+  bool sync_stack_state();
+  void upload_stack_deformation();
+  void upload_cage_binding();
+  void sync_heatmap(bool usable, bool use_stack, bool skinned);
   void layout();
   void handle_viewport_input();
   void handle_shortcuts();
@@ -118,9 +136,22 @@ class Editor {
   void draw_ui();
   void draw_menu_bar();
   void draw_inspector();
+  // the inspector's panels, top to bottom (app/editor_ui.cpp)
+  void draw_scene_panel();
+  void draw_cage_panel();
+  // "Generate cage" in the Cage panel: options, progress + Cancel, preview report + Accept / Discard.
+  void draw_cage_generation();
+  bool draw_cage_generation_options(const char* button, float width);  // shared with the No-cage dialog; true = start
+  void draw_cage_preview_label();                         // over the view while a preview is shown
+  void draw_coordinates_panel();
+  void draw_selection_panel();
+  void draw_display_panel();
+  void draw_history_panel();
   void draw_status_bar();
   void draw_heatmap_legend();
   void draw_deformer_panel();
+  void draw_add_deformer_buttons();                                                   // in draw_deformer_panel
+  void draw_deformer_params(int i, const nlohmann::json& e, const std::string& type);  // of stack entry i
   void draw_pick_panel();
   void draw_lattice_overlay();
   void draw_skin_panel();
@@ -147,6 +178,18 @@ class Editor {
   int pick_lattice_point(float x, float y) const;
   bool begin_tool_drag(const glm::vec2& mouse);  // left press in the Pull / Lattice tools
   void run_deformer_script_command(const ScriptCommand& c);  // add-deformer, set-param, pick, ...
+  // run_script's other verbs by theme; each returns false for a verb that is not its own
+  bool run_scene_script_command(const ScriptCommand& c);     // select, drag, undo, method, open, ...
+  bool run_view_script_command(const ScriptCommand& c);      // camera, heatmap, compare, export, ...
+  bool run_skin_script_command(const ScriptCommand& c);      // app/editor_skin_ui.cpp
+  bool run_timeline_script_command(const ScriptCommand& c);  // app/editor_timeline.cpp
+  bool run_cage_script_command(const ScriptCommand& c);      // generate-cage (app/editor_cage.cpp)
+  void sync_cage_generation();  // per frame: takes the finished generation's result
+  // A generated cage for the current mesh is on screen instead of the scene's (handles not pickable).
+  bool previewing_cage() const {
+    return cage_preview_ && cage_preview_->mesh == scene_.mesh && !skin_.present() && !comparing();
+  }
+  void settle_frames(int frames);  // renders frames until no bind is pending (at least `frames`)
   Eigen::VectorXd falloff_values() const;  // the pending pick's falloff per vertex
   void draw_file_dialog();
   void draw_popups();
@@ -220,6 +263,12 @@ class Editor {
   bool quit_ = false;
   bool scripted_ = false;  // no modal offers while a script drives the editor
   bool offer_box_cage_ = false;
+
+  // automatic cages
+  CageGeneratorJob cage_job_;
+  CageGenerationOptions cage_options_;                     // the panel's parameters (view state)
+  std::optional<CageGeneratorJob::Result> cage_preview_;  // generated, not accepted yet
+  std::string cage_error_;                                 // why the last generation failed
   bool frame_pending_ = false;
   std::vector<std::string> dropped_;
   std::string drop_pending_;  // a mesh file waiting for "open as mesh / cage / pose"

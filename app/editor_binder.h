@@ -9,7 +9,7 @@
 #include <thread>
 #include <vector>
 
-#include "core/scene.h"
+#include "core/scene/scene.h"
 
 namespace cw::app {
 

@@ -9,7 +9,7 @@
 #include <chrono>
 
 #include "app/editor.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace cw::app {
 

@@ -5,9 +5,9 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/global_deformations.h"
-#include "core/mesh.h"
+#include "core/base/error.h"
+#include "core/deformers/global_deformations.h"
+#include "core/geometry/mesh.h"
 
 namespace cw::app {
 

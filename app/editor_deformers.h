@@ -16,9 +16,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "core/ffd_lattice.h"
-#include "core/json_points.h"
-#include "core/scene.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/io/json_points.h"
+#include "core/scene/scene.h"
 
 namespace cw::app {
 
@@ -41,7 +41,7 @@ std::shared_ptr<const DeformerStack> remove_deformer(const Scene& scene, int ind
 // A script/panel value: "1.5" -> number, "true"/"false" -> bool, "x,y,z" -> [x, y, z], else a string.
 nlohmann::json parse_param_value(const std::string& text);
 
-// The rows of a [[x, y, z], ...] list (core/json_points.h writes them); throws cw::Error("<what> is not a list of [x, y, z] points").
+// The rows of a [[x, y, z], ...] list (core/io/json_points.h writes them); throws cw::Error("<what> is not a list of [x, y, z] points").
 Eigen::MatrixXd points_of_json(const nlohmann::json& list, const std::string& what);
 
 // Lattice entry `index` ("lattice" with "fit": "box"): the Lattice it describes and its posed points.

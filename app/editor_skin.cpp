@@ -1,5 +1,5 @@
 // The editor's bone chain: binding, pose arithmetic, scene JSON and the undoable commands
-// (see editor_skin.h; skinning formulas in core/linear_blend_skinning.h).
+// (see editor_skin.h; skinning formulas in core/animation/linear_blend_skinning.h).
 #include "app/editor_skin.h"
 
 #include <algorithm>
@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "app/editor_deformers.h"
-#include "core/error.h"
-#include "core/scene_animation.h"
+#include "core/base/error.h"
+#include "core/scene/scene_animation.h"
 
 namespace cw::app {
 
@@ -218,7 +218,7 @@ SkinState skin_from_scene(const Scene& scene) {
   if (scene.timeline.other_animation.empty() || !scene.mesh) return state;
   const json animation = json::parse(scene.timeline.other_animation);
   if (!animation.is_object() || !animation.contains("skeleton")) return state;
-  // Parsed by core/scene_animation alone (only the skeleton), so the editor reads exactly what
+  // Parsed by core/scene/scene_animation alone (only the skeleton), so the editor reads exactly what
   // export-anim reads and its errors name the file and the JSON location.
   const std::string source = scene.path.empty() ? scene.mesh_file : scene.path;
   const json doc = {{"animation", {{"skeleton", animation["skeleton"]}}}};

@@ -4,9 +4,9 @@
 // 'Skeleton': chain, weights, pose keys) plus the current, unkeyed pose.
 //
 // Composition with the cage: while a skeleton exists it *replaces* the cage as the mesh's control
-// source (core/scene_animation rejects a scene that animates both): deformed = W_lbs * C(pose), then
+// source (core/scene/scene_animation rejects a scene that animates both): deformed = W_lbs * C(pose), then
 // the deformer stack. The cage stays in the scene, hidden and not editable, and comes back when the
-// skeleton is removed. W_lbs (core/linear_blend_skinning.h) is computed once per chain (bind_skin);
+// skeleton is removed. W_lbs (core/animation/linear_blend_skinning.h) is computed once per chain (bind_skin);
 // a pose change recomputes only C = lbs_controls(pose), so the renderer keeps W on the GPU.
 //
 // Every change is one EditCommand (make_set_skin) that swaps the whole SkinState, so undo/redo is the
@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "app/edit_commands.h"
-#include "core/keyframe_track.h"
-#include "core/linear_blend_skinning.h"
-#include "core/scene.h"
-#include "core/weight_matrix.h"
+#include "core/animation/keyframe_track.h"
+#include "core/animation/linear_blend_skinning.h"
+#include "core/scene/scene.h"
+#include "core/weights/weight_matrix.h"
 
 namespace cw::app {
 
@@ -42,7 +42,7 @@ struct BoneChainParams {
 };
 
 // `bones` bones along the mesh's longest bounding-box axis through the box centre (the same default
-// core/scene_animation uses when "chain" is not given).
+// core/scene/scene_animation uses when "chain" is not given).
 BoneChainParams default_bone_chain(const Mesh& mesh, int bones = 4);
 
 // The script's `bone-chain N [power=P] [smoothing=S] [start=x,y,z] [end=x,y,z]` arguments (after the
@@ -91,11 +91,11 @@ Eigen::MatrixXd rotate_joint(const SkinState& state, int joint, const Eigen::Vec
 // is written with its current pose as one key at t = 0.
 nlohmann::json skeleton_json(const SkinState& state);
 // The scene's "animation"."skeleton" (kept by load_scene in timeline.other_animation), parsed by
-// core/scene_animation; an empty state when there is none. Throws cw::Error(scene file, location).
+// core/scene/scene_animation; an empty state when there is none. Throws cw::Error(scene file, location).
 // The pose is the keys at scene.timeline.time.
 SkinState skin_from_scene(const Scene& scene);
 // Writes the state into scene.timeline.other_animation (removes "skeleton" when there is none), so
-// save_scene keeps it in the format core/scene_animation parses.
+// save_scene keeps it in the format core/scene/scene_animation parses.
 void store_skeleton(Scene& scene, const SkinState& state);
 
 // ---- commands (each swaps `target` from its current value to `after`) ----

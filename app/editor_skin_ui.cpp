@@ -1,14 +1,15 @@
 // The editor's Skin tool: create / re-bind / remove a bone chain, pick and pose joints (drag = turn about
 // the view axis so the bone tip follows the mouse; numeric axis-angle sliders), the bone overlay and the
-// Skin panel. The model and its commands are app/editor_skin.h; every edit goes through the History.
+// Skin panel, and the Skin tool's --script verbs. The model and its commands are app/editor_skin.h; every
+// edit goes through the History.
 #include <imgui.h>
 
 #include <algorithm>
 #include <cmath>
 
 #include "app/editor.h"
-#include "core/error.h"
-#include "core/euler_angles.h"
+#include "core/base/error.h"
+#include "core/animation/euler_angles.h"
 
 namespace cw::app {
 
@@ -342,6 +343,45 @@ void Editor::draw_skin_overlay() {
     }
   }
   dl->PopClipRect();
+}
+
+// ---- script verbs ----
+
+// Script verbs of the Skin tool: bone-chain, remove-skeleton, select-joint, click-joint, expect-joint,
+// pose-joint, pose-joint-euler, drag-joint. Returns false for any other verb (Editor::run_script).
+bool Editor::run_skin_script_command(const ScriptCommand& c) {
+  const auto& n = c.numbers;
+  const std::string& v = c.verb;
+  if (v == "bone-chain") {
+    create_bone_chain(parse_bone_chain_args(c.text, *scene_.mesh));
+  } else if (v == "remove-skeleton") {
+    remove_skeleton();
+  } else if (v == "select-joint") {
+    select_joint(int(n[0]));
+  } else if (v == "click-joint") {
+    const int j = int(n[0]);
+    Eigen::MatrixXd joints, tips;
+    if (j >= skin_.bones()) throw Error("click-joint: joint " + std::to_string(j) + " does not exist");
+    posed_bones(skin_, joints, tips);
+    bool front = false;
+    const glm::vec3 s = camera_.project(to_glm(joints.row(j).transpose()), view_w_, view_h_, &front);
+    if (!front) throw Error("joint " + std::to_string(j) + " is behind the camera");
+    const int hit = pick_joint(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f);  // a pixel off centre
+    if (hit < 0) throw Error("click on joint " + std::to_string(j) + " picked nothing");
+    select_joint(hit);
+  } else if (v == "expect-joint") {
+    if (joint_ != int(n[0]))
+      throw Error("expected joint " + std::to_string(int(n[0])) + " selected, have " + std::to_string(joint_));
+  } else if (v == "pose-joint") {
+    set_joint_rotation(int(n[0]), Eigen::Vector4d(n[1], n[2], n[3], n[4]), false);
+  } else if (v == "pose-joint-euler") {
+    set_joint_rotation(int(n[0]), axis_angle_from_euler_xyz(Eigen::Vector3d(n[1], n[2], n[3])), false);
+  } else if (v == "drag-joint") {
+    drag_joint(int(n[0]), float(n[1]), float(n[2]));
+  } else {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace cw::app

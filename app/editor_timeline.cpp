@@ -2,17 +2,18 @@
 // replaces the cage as the control source) and on deformer parameters (set / delete through the
 // History), play / pause / loop / fps, and a scrubber that shows every key as a diamond.
 // The current time is view state: scrubbing evaluates the tracks into the scene (apply_timeline) but
-// is not an undo step; setting or deleting a key is.
+// is not an undo step; setting or deleting a key is. Also the timeline's --script verbs.
 #include <imgui.h>
 
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
 
 #include "app/editor.h"
 #include "app/editor_deformers.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace cw::app {
 
@@ -186,6 +187,46 @@ void Editor::draw_timeline() {
     dl->AddText(ImVec2(x0 + 8, p0.y), IM_COL32(150, 155, 165, 255),
                 skin_.present() ? "No keys: pose the joints, then Key skeleton" : "No keys: pose the cage, then Key pose");
   ImGui::End();
+}
+
+// ---- script verbs ----
+
+// Script verbs of the timeline: key-pose, key-param, delete-key, time, play, pause, fps, loop,
+// expect-time. Returns false for any other verb (Editor::run_script).
+bool Editor::run_timeline_script_command(const ScriptCommand& c) {
+  const auto& n = c.numbers;
+  const std::string& v = c.verb;
+  if (v == "key-pose") {
+    key_pose(n.empty() ? scene_.timeline.time : n[0]);
+  } else if (v == "key-param") {
+    std::istringstream words(c.text);
+    int entry = -1;
+    std::string field;
+    double t = scene_.timeline.time;
+    if (!(words >> entry >> field)) throw Error("key-param: expected ENTRY FIELD [TIME]");
+    if (!(words >> t)) t = scene_.timeline.time;
+    key_param(entry, field, t);
+  } else if (v == "delete-key") {
+    delete_keys_at(n.empty() ? scene_.timeline.time : n[0]);
+  } else if (v == "time") {
+    set_time(n[0]);
+  } else if (v == "play") {
+    set_playing(true);
+    if (!playing_) throw Error("play: the timeline has no keys");
+  } else if (v == "pause") {
+    set_playing(false);
+  } else if (v == "fps") {
+    if (!(n[0] > 0)) throw Error("fps must be positive");
+    scene_.timeline.fps = n[0];
+  } else if (v == "loop") {
+    scene_.timeline.loop = c.text == "on";
+  } else if (v == "expect-time") {
+    if (std::abs(scene_.timeline.time - n[0]) > 1e-6)
+      throw Error("expected time " + std::to_string(n[0]) + ", have " + std::to_string(scene_.timeline.time));
+  } else {
+    return false;
+  }
+  return true;
 }
 
 }  // namespace cw::app

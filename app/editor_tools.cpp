@@ -11,9 +11,9 @@
 
 #include "app/editor.h"
 #include "app/editor_deformers.h"
-#include "core/error.h"
-#include "core/global_deformations.h"
-#include "core/pick_and_pull.h"
+#include "core/base/error.h"
+#include "core/deformers/global_deformations.h"
+#include "core/deformers/pick_and_pull.h"
 
 namespace cw::app {
 
@@ -265,40 +265,7 @@ void Editor::draw_pick_panel() {
 
 void Editor::draw_deformer_panel() {
   if (!ImGui::CollapsingHeader("Deformers", ImGuiTreeNodeFlags_DefaultOpen)) return;
-  const float w = (ImGui::GetContentRegionAvail().x - 3 * ImGui::GetStyle().ItemSpacing.x) / 4;
-  for (const char* type : {"twist", "taper", "bend"}) {
-    const std::string label = std::string("+ ") + type;
-    if (ImGui::Button(label.c_str(), ImVec2(w, 0)))
-      attempt([&] { execute_stack(add_deformer(scene_, type), std::string("Add ") + type); });
-    ImGui::SameLine();
-  }
-  if (ImGui::Button("+ lattice", ImVec2(w, 0))) ImGui::OpenPopup("new-lattice");
-  if (ImGui::Button("+ polyline", ImVec2(w, 0)))
-    attempt([&] {
-      execute_stack(add_deformer(scene_, "polyline"), "Add polyline");
-      lattice_entry_ = scene_.stack->size() - 1;  // its points are dragged like lattice points
-      tool_ = Tool::Lattice;
-    });
-  if (ImGui::BeginPopup("new-lattice")) {
-    static int dims[3] = {4, 4, 4};
-    static int interpolation = 0;
-    ImGui::SetNextItemWidth(160 * ui_scale_);
-    ImGui::InputInt3("dims", dims);
-    for (int& d : dims) d = std::clamp(d, 2, 16);
-    ImGui::SetNextItemWidth(160 * ui_scale_);
-    ImGui::Combo("basis", &interpolation, "trilinear\0bernstein\0bspline\0");
-    if (ImGui::Button("Create fitted lattice")) {
-      attempt([&] {
-        const char* names[] = {"trilinear", "bernstein", "bspline"};
-        json params = {{"dims", {dims[0], dims[1], dims[2]}}, {"interpolation", names[interpolation]}};
-        execute_stack(add_deformer(scene_, "lattice", params), "Add lattice");
-        lattice_entry_ = scene_.stack->size() - 1;
-        tool_ = Tool::Lattice;
-      });
-      ImGui::CloseCurrentPopup();
-    }
-    ImGui::EndPopup();
-  }
+  draw_add_deformer_buttons();
   if (!scene_.stack || scene_.stack->size() == 0) {
     ImGui::TextDisabled("Applied in order after the cage");
     return;
@@ -333,92 +300,7 @@ void Editor::draw_deformer_panel() {
     ImGui::SameLine(0, 2);
     if (ImGui::Button("x", ImVec2(ImGui::GetFrameHeight(), 0))) act_remove = i;
     if (open) {
-      auto edit = [&](const char* key, const json& value) {
-        attempt([&] {
-          execute_stack(set_param(scene_, i, key, value), type + " " + key,
-                        "param:" + std::to_string(i) + ":" + key, true);
-        });
-      };
-      auto slider = [&](const char* key, const char* label, double fallback, float lo, float hi) {
-        float v = float(number_or(e, key, fallback));
-        ImGui::SetNextItemWidth(-1);
-        if (ImGui::SliderFloat((std::string("##") + key).c_str(), &v, lo, hi, label)) edit(key, double(v));
-        if (ImGui::IsItemDeactivated()) history_.close_merge();
-        if (ImGui::IsItemClicked(ImGuiMouseButton_Right))  // key this parameter at the current time
-          attempt([&] { key_param(i, key, scene_.timeline.time); });
-        if (ImGui::IsItemHovered() && !ImGui::IsItemActive()) ImGui::SetTooltip("Right-click: key at t");
-      };
-      const double diag = std::max(bbox_diagonal(scene_.mesh->V), 1e-6);
-      if (type == "twist" || type == "taper" || type == "bend") {
-        int axis = int(parse_axis(e.value("axis", "z")));
-        ImGui::AlignTextToFramePadding();
-        ImGui::TextDisabled("axis");
-        ImGui::SameLine();
-        ImGui::SetNextItemWidth(52 * ui_scale_);
-        if (ImGui::Combo("##axis", &axis, "x\0y\0z\0")) edit("axis", axis_name(Axis(axis)));
-        ImGui::SameLine();
-        ImGui::TextDisabled("origin");
-        Eigen::Vector3d o = Eigen::Vector3d::Zero();
-        if (e.contains("origin"))
-          for (int a = 0; a < 3; ++a) o[a] = e["origin"][size_t(a)].get<double>();
-        float of[3] = {float(o.x()), float(o.y()), float(o.z())};
-        ImGui::SameLine();
-        ImGui::SetNextItemWidth(-1);
-        if (ImGui::DragFloat3("##origin", of, float(0.002 * diag), 0, 0, "%.2f"))
-          edit("origin", json::array({of[0], of[1], of[2]}));
-        if (ImGui::IsItemDeactivated()) history_.close_merge();
-      }
-      if (type == "twist") {
-        slider("k", "k = %.3f rad/unit", 0.0, float(-12.0 / diag), float(12.0 / diag));
-      } else if (type == "taper") {
-        const char* profiles[] = {"slide", "linear", "quadratic"};
-        const std::string profile = e.value("profile", "slide");
-        int p = int(std::find(profiles, profiles + 3, profile) - profiles);
-        ImGui::SetNextItemWidth(-1);
-        if (ImGui::Combo("##profile", &p, "slide\0linear\0quadratic\0")) edit("profile", profiles[p]);
-        if (profile != "slide") {
-          slider("s0", "s0 = %.2f", 1.0, 0.0f, 3.0f);
-          slider("s1", "s1 = %.2f", 0.0, 0.0f, 3.0f);
-        }
-      } else if (type == "bend") {
-        slider("z_min", "z_min = %.3f", 0.0, float(-diag), float(diag));
-        slider("z_max", "z_max = %.3f", 1.0, float(-diag), float(diag));
-        slider("y0", "y0 = %.3f", 0.0, float(-2 * diag), float(2 * diag));
-        slider("rate", "rate = %.3f", 1.0, float(-10.0 / diag), float(10.0 / diag));
-        bool smooth = e.value("smooth_tail", false);
-        if (ImGui::Checkbox("smooth tail", &smooth)) edit("smooth_tail", smooth);
-      } else if (type == "lattice") {
-        ImGui::TextDisabled("%d x %d x %d, %s", e["dims"][0].get<int>(), e["dims"][1].get<int>(),
-                            e["dims"][2].get<int>(), e.value("interpolation", "trilinear").c_str());
-        const bool editing = lattice_entry_ == i && tool_ == Tool::Lattice;
-        if (ImGui::Button(editing ? "Editing points" : "Edit points")) {
-          lattice_entry_ = i;
-          tool_ = Tool::Lattice;
-        }
-        ImGui::SameLine();
-        if (ImGui::Button("Key points"))  // the timeline interpolates the points between keys
-          attempt([&] { key_param(i, "points", scene_.timeline.time); });
-        ImGui::SameLine();
-        if (ImGui::Button("Reset points"))
-          attempt([&] {
-            const Lattice lattice = lattice_of_entry(e, "lattice");
-            execute_stack(set_param(scene_, i, "points", points_json(lattice.rest_points())), "Reset lattice");
-          });
-      } else if (type == "polyline") {
-        ImGui::TextDisabled("%d points, blend %.2f", int(e["posed"].size()), number_or(e, "blend", 0.25));
-        const bool editing = lattice_entry_ == i && tool_ == Tool::Lattice;
-        if (ImGui::Button(editing ? "Editing points" : "Edit points")) {
-          lattice_entry_ = i;
-          tool_ = Tool::Lattice;
-        }
-        ImGui::SameLine();
-        if (ImGui::Button("Key points")) attempt([&] { key_param(i, "posed", scene_.timeline.time); });
-        ImGui::SameLine();
-        if (ImGui::Button("Reset points"))
-          attempt([&] { execute_stack(set_param(scene_, i, "posed", e["rest"]), "Reset polyline"); });
-      } else if (type == "pick") {
-        ImGui::TextDisabled("vertex %d, n %d, k %.2f", e.value("vertex", 0), e.value("n", 4), number_or(e, "k", 1.0));
-      }
+      draw_deformer_params(i, e, type);
       ImGui::TreePop();
     }
     ImGui::PopID();
@@ -432,6 +314,134 @@ void Editor::draw_deformer_panel() {
     });
 }
 
+// The buttons that append a twist, taper, bend, polyline or (via a popup: dims and basis) fitted lattice.
+void Editor::draw_add_deformer_buttons() {
+  const float w = (ImGui::GetContentRegionAvail().x - 3 * ImGui::GetStyle().ItemSpacing.x) / 4;
+  for (const char* type : {"twist", "taper", "bend"}) {
+    const std::string label = std::string("+ ") + type;
+    if (ImGui::Button(label.c_str(), ImVec2(w, 0)))
+      attempt([&] { execute_stack(add_deformer(scene_, type), std::string("Add ") + type); });
+    ImGui::SameLine();
+  }
+  if (ImGui::Button("+ lattice", ImVec2(w, 0))) ImGui::OpenPopup("new-lattice");
+  if (ImGui::Button("+ polyline", ImVec2(w, 0)))
+    attempt([&] {
+      execute_stack(add_deformer(scene_, "polyline"), "Add polyline");
+      lattice_entry_ = scene_.stack->size() - 1;  // its points are dragged like lattice points
+      tool_ = Tool::Lattice;
+    });
+  if (ImGui::BeginPopup("new-lattice")) {
+    static int dims[3] = {4, 4, 4};
+    static int interpolation = 0;
+    ImGui::SetNextItemWidth(160 * ui_scale_);
+    ImGui::InputInt3("dims", dims);
+    for (int& d : dims) d = std::clamp(d, 2, 16);
+    ImGui::SetNextItemWidth(160 * ui_scale_);
+    ImGui::Combo("basis", &interpolation, "trilinear\0bernstein\0bspline\0");
+    if (ImGui::Button("Create fitted lattice")) {
+      attempt([&] {
+        const char* names[] = {"trilinear", "bernstein", "bspline"};
+        json params = {{"dims", {dims[0], dims[1], dims[2]}}, {"interpolation", names[interpolation]}};
+        execute_stack(add_deformer(scene_, "lattice", params), "Add lattice");
+        lattice_entry_ = scene_.stack->size() - 1;
+        tool_ = Tool::Lattice;
+      });
+      ImGui::CloseCurrentPopup();
+    }
+    ImGui::EndPopup();
+  }
+}
+
+// The parameters of stack entry i (JSON e, type `type`): sliders that can be keyed at the current time,
+// and for lattices and polylines, point editing.
+void Editor::draw_deformer_params(int i, const json& e, const std::string& type) {
+  auto edit = [&](const char* key, const json& value) {
+    attempt([&] {
+      execute_stack(set_param(scene_, i, key, value), type + " " + key,
+                    "param:" + std::to_string(i) + ":" + key, true);
+    });
+  };
+  auto slider = [&](const char* key, const char* label, double fallback, float lo, float hi) {
+    float v = float(number_or(e, key, fallback));
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderFloat((std::string("##") + key).c_str(), &v, lo, hi, label)) edit(key, double(v));
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
+    if (ImGui::IsItemClicked(ImGuiMouseButton_Right))  // key this parameter at the current time
+      attempt([&] { key_param(i, key, scene_.timeline.time); });
+    if (ImGui::IsItemHovered() && !ImGui::IsItemActive()) ImGui::SetTooltip("Right-click: key at t");
+  };
+  const double diag = std::max(bbox_diagonal(scene_.mesh->V), 1e-6);
+  if (type == "twist" || type == "taper" || type == "bend") {
+    int axis = int(parse_axis(e.value("axis", "z")));
+    ImGui::AlignTextToFramePadding();
+    ImGui::TextDisabled("axis");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(52 * ui_scale_);
+    if (ImGui::Combo("##axis", &axis, "x\0y\0z\0")) edit("axis", axis_name(Axis(axis)));
+    ImGui::SameLine();
+    ImGui::TextDisabled("origin");
+    Eigen::Vector3d o = Eigen::Vector3d::Zero();
+    if (e.contains("origin"))
+      for (int a = 0; a < 3; ++a) o[a] = e["origin"][size_t(a)].get<double>();
+    float of[3] = {float(o.x()), float(o.y()), float(o.z())};
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::DragFloat3("##origin", of, float(0.002 * diag), 0, 0, "%.2f"))
+      edit("origin", json::array({of[0], of[1], of[2]}));
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
+  }
+  if (type == "twist") {
+    slider("k", "k = %.3f rad/unit", 0.0, float(-12.0 / diag), float(12.0 / diag));
+  } else if (type == "taper") {
+    const char* profiles[] = {"slide", "linear", "quadratic"};
+    const std::string profile = e.value("profile", "slide");
+    int p = int(std::find(profiles, profiles + 3, profile) - profiles);
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::Combo("##profile", &p, "slide\0linear\0quadratic\0")) edit("profile", profiles[p]);
+    if (profile != "slide") {
+      slider("s0", "s0 = %.2f", 1.0, 0.0f, 3.0f);
+      slider("s1", "s1 = %.2f", 0.0, 0.0f, 3.0f);
+    }
+  } else if (type == "bend") {
+    slider("z_min", "z_min = %.3f", 0.0, float(-diag), float(diag));
+    slider("z_max", "z_max = %.3f", 1.0, float(-diag), float(diag));
+    slider("y0", "y0 = %.3f", 0.0, float(-2 * diag), float(2 * diag));
+    slider("rate", "rate = %.3f", 1.0, float(-10.0 / diag), float(10.0 / diag));
+    bool smooth = e.value("smooth_tail", false);
+    if (ImGui::Checkbox("smooth tail", &smooth)) edit("smooth_tail", smooth);
+  } else if (type == "lattice") {
+    ImGui::TextDisabled("%d x %d x %d, %s", e["dims"][0].get<int>(), e["dims"][1].get<int>(),
+                        e["dims"][2].get<int>(), e.value("interpolation", "trilinear").c_str());
+    const bool editing = lattice_entry_ == i && tool_ == Tool::Lattice;
+    if (ImGui::Button(editing ? "Editing points" : "Edit points")) {
+      lattice_entry_ = i;
+      tool_ = Tool::Lattice;
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Key points"))  // the timeline interpolates the points between keys
+      attempt([&] { key_param(i, "points", scene_.timeline.time); });
+    ImGui::SameLine();
+    if (ImGui::Button("Reset points"))
+      attempt([&] {
+        const Lattice lattice = lattice_of_entry(e, "lattice");
+        execute_stack(set_param(scene_, i, "points", points_json(lattice.rest_points())), "Reset lattice");
+      });
+  } else if (type == "polyline") {
+    ImGui::TextDisabled("%d points, blend %.2f", int(e["posed"].size()), number_or(e, "blend", 0.25));
+    const bool editing = lattice_entry_ == i && tool_ == Tool::Lattice;
+    if (ImGui::Button(editing ? "Editing points" : "Edit points")) {
+      lattice_entry_ = i;
+      tool_ = Tool::Lattice;
+    }
+    ImGui::SameLine();
+    if (ImGui::Button("Key points")) attempt([&] { key_param(i, "posed", scene_.timeline.time); });
+    ImGui::SameLine();
+    if (ImGui::Button("Reset points"))
+      attempt([&] { execute_stack(set_param(scene_, i, "posed", e["rest"]), "Reset polyline"); });
+  } else if (type == "pick") {
+    ImGui::TextDisabled("vertex %d, n %d, k %.2f", e.value("vertex", 0), e.value("n", 4), number_or(e, "k", 1.0));
+  }
+}
 void Editor::draw_lattice_overlay() {
   if (tool_ != Tool::Lattice) return;
   Eigen::MatrixXd P;

@@ -10,9 +10,9 @@
 #include <filesystem>
 
 #include "app/editor.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
+#include "core/base/error.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
 #include "render/colormap.h"
 
 namespace fs = std::filesystem;
@@ -126,6 +126,7 @@ void Editor::draw_ui() {
   draw_skin_overlay();
   draw_timeline();
   draw_comparison_labels();
+  draw_cage_preview_label();
   draw_file_dialog();
   draw_popups();
 }
@@ -208,27 +209,41 @@ void Editor::draw_inspector() {
   const ImGuiWindowFlags flags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
                                  ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoBringToFrontOnFocus;
   ImGui::Begin("Inspector", nullptr, flags);
+  draw_scene_panel();
+  draw_cage_panel();
+  if (!skin_.present()) draw_coordinates_panel();
+  if (!skin_.present()) draw_selection_panel();
+  draw_pick_panel();
+  if (!skin_.present()) draw_skin_panel();  // "Create bone chain" below the cage's panels
+  draw_deformer_panel();
+  draw_display_panel();
+  draw_history_panel();
+  ImGui::End();
+}
 
-  // ---- scene ----
-  if (ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) {
-    ImGui::Text("Mesh   %s", file_name(scene_.mesh_file).c_str());
+// Scene: the open files and Open / Save as / Export.
+void Editor::draw_scene_panel() {
+  if (!ImGui::CollapsingHeader("Scene", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  ImGui::Text("Mesh   %s", file_name(scene_.mesh_file).c_str());
+  ImGui::SameLine(panel_w_ - 110 * ui_scale_);
+  ImGui::TextDisabled("%d verts", scene_.mesh ? scene_.mesh->num_vertices() : 0);
+  if (scene_.has_cage()) {
+    ImGui::Text("Cage   %s", scene_.cage_file.empty() ? "(made in the editor)" : file_name(scene_.cage_file).c_str());
     ImGui::SameLine(panel_w_ - 110 * ui_scale_);
-    ImGui::TextDisabled("%d verts", scene_.mesh ? scene_.mesh->num_vertices() : 0);
-    if (scene_.has_cage()) {
-      ImGui::Text("Cage   %s", scene_.cage_file.empty() ? "(box cage)" : file_name(scene_.cage_file).c_str());
-      ImGui::SameLine(panel_w_ - 110 * ui_scale_);
-      ImGui::TextDisabled("%d verts", scene_.cage_vertex_count());
-    } else {
-      ImGui::TextDisabled("No cage");
-    }
-    if (ImGui::Button("Open…")) open_file_dialog(FileAction::Open);
-    ImGui::SameLine();
-    if (ImGui::Button("Save as…")) open_file_dialog(FileAction::SaveScene);
-    ImGui::SameLine();
-    if (ImGui::Button("Export…")) open_file_dialog(FileAction::Export);
+    ImGui::TextDisabled("%d verts", scene_.cage_vertex_count());
+  } else {
+    ImGui::TextDisabled("No cage");
   }
+  if (ImGui::Button("Open…")) open_file_dialog(FileAction::Open);
+  ImGui::SameLine();
+  if (ImGui::Button("Save as…")) open_file_dialog(FileAction::SaveScene);
+  ImGui::SameLine();
+  if (ImGui::Button("Export…")) open_file_dialog(FileAction::Export);
+}
 
-  // ---- cage ----
+// Cage: create a box cage, generate a cage (app/editor_cage.cpp), load a cage or pose; while a skeleton
+// drives the mesh, the skin panel instead.
+void Editor::draw_cage_panel() {
   if (skin_.present()) {
     // The skeleton replaces the cage as the control source: the cage's panels come back with
     // "Remove skeleton" (app/editor_skin.h).
@@ -246,6 +261,8 @@ void Editor::draw_inspector() {
     ImGui::SameLine();
     if (ImGui::Button(scene_.has_cage() ? "Replace" : "Create"))
       attempt([&] { execute(make_create_box_cage(scene_, box_subdivisions_)); });
+    draw_cage_generation();
+    ImGui::Separator();
     if (ImGui::Button("Load cage…")) open_file_dialog(FileAction::LoadCage);
     ImGui::SameLine();
     ImGui::BeginDisabled(!scene_.has_cage());
@@ -254,151 +271,150 @@ void Editor::draw_inspector() {
     if (ImGui::Button("Reset pose")) attempt([&] { execute(make_reset_pose(scene_)); });
     ImGui::EndDisabled();
   }
+}
 
-  // ---- coordinates ----
-  if (!skin_.present() && ImGui::CollapsingHeader("Coordinates", ImGuiTreeNodeFlags_DefaultOpen)) {
+// Coordinates: the binding method and its grid, bind progress / status, GPU weights, comparison and 2D view.
+void Editor::draw_coordinates_panel() {
+  if (!ImGui::CollapsingHeader("Coordinates", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::BeginCombo("##method", method_info(scene_.method).label)) {
+    for (const auto& m : kMethods) {
+      if (ImGui::Selectable(m.label, m.method == scene_.method) && m.method != scene_.method)
+        attempt([&] { execute(make_set_method(scene_, m.method)); });
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.hint);
+    }
+    ImGui::EndCombo();
+  }
+  if (scene_.method == CoordMethod::Harmonic) {
+    int grid = scene_.bind_options.grid;
     ImGui::SetNextItemWidth(-1);
-    if (ImGui::BeginCombo("##method", method_info(scene_.method).label)) {
-      for (const auto& m : kMethods) {
-        if (ImGui::Selectable(m.label, m.method == scene_.method) && m.method != scene_.method)
-          attempt([&] { execute(make_set_method(scene_, m.method)); });
-        if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.hint);
-      }
-      ImGui::EndCombo();
+    if (ImGui::SliderInt("##grid", &grid, 16, 256, "grid %d cells")) {
+      BindOptions o = scene_.bind_options;
+      o.grid = grid;
+      attempt([&] { execute(make_set_bind_options(scene_, o), true); });
     }
-    if (scene_.method == CoordMethod::Harmonic) {
-      int grid = scene_.bind_options.grid;
-      ImGui::SetNextItemWidth(-1);
-      if (ImGui::SliderInt("##grid", &grid, 16, 256, "grid %d cells")) {
-        BindOptions o = scene_.bind_options;
-        o.grid = grid;
-        attempt([&] { execute(make_set_bind_options(scene_, o), true); });
-      }
-      if (ImGui::IsItemDeactivated()) history_.close_merge();
-    }
-    if (binder_.busy()) {
-      char label[64];
-      std::snprintf(label, sizeof label, "binding… %.0f%%  (%.1f s)", binder_.progress() * 100.0, binder_.elapsed());
-      ImGui::ProgressBar(float(binder_.progress()), ImVec2(-90 * ui_scale_, 0), label);
-      ImGui::SameLine();
-      if (ImGui::Button("Cancel", ImVec2(-1, 0))) binder_.cancel();
-    } else if (scene_.binding_usable()) {
-      ImGui::TextDisabled("Active: %s, bound in %.0f ms", coord_method_name(scene_.binding->method).c_str(),
-                          bind_seconds_ * 1000.0);
-      ImGui::TextDisabled("W %lld x %lld, %s", (long long)scene_.binding->W.rows(), (long long)scene_.binding->W.cols(),
-                          scene_.binding->W.is_sparse() ? "sparse" : "dense");
-      // Big dense W: top-16 on the GPU while a handle is dragged, W itself on every still frame.
-      static const char* const modes[] = {"GPU weights: auto", "GPU weights: exact", "GPU weights: top-16 while dragging"};
-      int mode = int(gpu_weights_mode_);
-      ImGui::SetNextItemWidth(-1);
-      if (ImGui::Combo("##gpu_weights", &mode, modes, 3)) gpu_weights_mode_ = GpuWeights(mode);
-      if (ImGui::IsItemHovered())
-        ImGui::SetTooltip("Top-16: a drag uploads only the cage and draws the 16 largest weights per vertex,\n"
-                          "corrected to W C exactly whenever the mouse is released. Auto: top-16 above %lld weights.",
-                          exact_gpu_weight_limit());
-      if (drag_weights_) ImGui::TextDisabled("GPU: top-%d while dragging, exact when still", kDragTopK);
-    } else if (scene_.has_cage()) {
-      ImGui::TextDisabled("Not bound");
-    }
-    if (!bind_error_.empty()) {
-      ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.40f, 1.0f));
-      ImGui::TextWrapped("%s", bind_error_.c_str());
-      ImGui::PopStyleColor();
-      if (ImGui::SmallButton("Retry bind")) have_request_ = false;
-    }
-    // Side by side: the original and up to three panels in all, one camera for all of them.
-    ImGui::TextDisabled("Compare side by side");
-    bool original = compare_original_;
-    bool changed = ImGui::Checkbox("original", &original);
-    std::vector<CoordMethod> methods = compare_methods_;
-    for (size_t k = 0; k < std::size(kMethods); ++k) {
-      const MethodInfo& m = kMethods[k];
-      if (k != 2) ImGui::SameLine();  // two rows of three
-      bool on = std::find(methods.begin(), methods.end(), m.method) != methods.end();
-      if (ImGui::Checkbox(coord_method_name(m.method).c_str(), &on)) {
-        changed = true;
-        if (on) methods.push_back(m.method);
-        else methods.erase(std::find(methods.begin(), methods.end(), m.method));
-      }
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.label);
-    }
-    if (changed) attempt([&] { set_comparison(original, methods); });
-    bool flat = view_2d_;
-    if (ImGui::Checkbox("2D view (looking down z)", &flat)) set_view_2d(flat);
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
   }
-
-  // ---- selection ----
-  if (!skin_.present() && ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) {
-    const auto& sel = scene_.selection;
-    if (sel.empty()) {
-      ImGui::TextDisabled("Click a cage handle to select it");
-    } else {
-      if (sel.size() == 1) ImGui::Text("Handle %d", sel[0]);
-      else ImGui::Text("%zu handles (centroid)", sel.size());
-      const Eigen::Vector3d c = selection_centroid();
-      float v[3] = {float(c.x()), float(c.y()), float(c.z())};
-      const float speed = float(0.002 * bbox_diagonal(scene_.mesh->V));
-      ImGui::SetNextItemWidth(-1);
-      if (ImGui::DragFloat3("##pos", v, speed, 0, 0, "%.3f")) {
-        const Eigen::Vector3d delta = Eigen::Vector3d(v[0], v[1], v[2]) - c;
-        if (sel.size() == 1)
-          attempt([&] { execute(make_set_position(scene_, sel[0], Eigen::Vector3d(v[0], v[1], v[2])), true); });
-        else
-          attempt([&] { execute(make_move_handles(scene_, sel, delta), true); });
-      }
-      if (ImGui::IsItemDeactivated()) history_.close_merge();
-      if (ImGui::Button("Frame selection")) frame_selection();
-      ImGui::SameLine();
-      if (ImGui::Button("Select none")) scene_.selection.clear();
-    }
-  }
-
-  draw_pick_panel();
-  if (!skin_.present()) draw_skin_panel();  // "Create bone chain" below the cage's panels
-  draw_deformer_panel();
-
-  // ---- display ----
-  if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
-    RenderStyle& st = renderer_.style();
-    ImGui::Checkbox("Mesh", &st.show_mesh);
-    ImGui::SameLine(panel_w_ * 0.5f);
-    ImGui::Checkbox("Wireframe", &st.show_wireframe);
-    ImGui::Checkbox("Cage", &st.show_cage);
-    ImGui::SameLine(panel_w_ * 0.5f);
-    ImGui::Checkbox("Handles", &st.show_handles);
-    ImGui::Checkbox("Ground grid", &st.show_grid);
-    ImGui::SameLine(panel_w_ * 0.5f);
-    ImGui::Checkbox("Heatmap (H)", &show_heatmap_);
-    if (show_heatmap_) {
-      int cm = st.colormap == Colormap::Viridis ? 0 : 1;
-      ImGui::SetNextItemWidth(-1);
-      if (ImGui::Combo("##colormap", &cm, "Viridis\0Turbo\0")) {
-        st.colormap = cm == 0 ? Colormap::Viridis : Colormap::Turbo;
-        shown_heatmap_column_ = -2;
-      }
-      if (scene_.selection.empty()) ImGui::TextDisabled("Select a handle to see its weights");
-    }
-    if (scene_.stack) {
-      const std::string label = scene_.stack_file.empty() ? std::string("Apply deformers")
-                                                          : "Deformer stack: " + file_name(scene_.stack_file);
-      if (ImGui::Checkbox(label.c_str(), &apply_stack_))
-        positions_dirty_ = true;
-    }
-  }
-
-  // ---- history ----
-  if (ImGui::CollapsingHeader("History")) {
-    ImGui::TextDisabled("%zu undo / %zu redo steps", history_.undo_count(), history_.redo_count());
-    ImGui::BeginDisabled(!history_.can_undo());
-    if (ImGui::Button("Undo")) undo();
-    ImGui::EndDisabled();
+  if (binder_.busy()) {
+    char label[64];
+    std::snprintf(label, sizeof label, "binding… %.0f%%  (%.1f s)", binder_.progress() * 100.0, binder_.elapsed());
+    ImGui::ProgressBar(float(binder_.progress()), ImVec2(-90 * ui_scale_, 0), label);
     ImGui::SameLine();
-    ImGui::BeginDisabled(!history_.can_redo());
-    if (ImGui::Button("Redo")) redo();
-    ImGui::EndDisabled();
-    if (history_.can_undo()) ImGui::TextDisabled("Last: %s", history_.undo_name().c_str());
+    if (ImGui::Button("Cancel", ImVec2(-1, 0))) binder_.cancel();
+  } else if (scene_.binding_usable()) {
+    ImGui::TextDisabled("Active: %s, bound in %.0f ms", coord_method_name(scene_.binding->method).c_str(),
+                        bind_seconds_ * 1000.0);
+    ImGui::TextDisabled("W %lld x %lld, %s", (long long)scene_.binding->W.rows(), (long long)scene_.binding->W.cols(),
+                        scene_.binding->W.is_sparse() ? "sparse" : "dense");
+    // Big dense W: top-16 on the GPU while a handle is dragged, W itself on every still frame.
+    static const char* const modes[] = {"GPU weights: auto", "GPU weights: exact", "GPU weights: top-16 while dragging"};
+    int mode = int(gpu_weights_mode_);
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::Combo("##gpu_weights", &mode, modes, 3)) gpu_weights_mode_ = GpuWeights(mode);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Top-16: a drag uploads only the cage and draws the 16 largest weights per vertex,\n"
+                        "corrected to W C exactly whenever the mouse is released. Auto: top-16 above %lld weights.",
+                        exact_gpu_weight_limit());
+    if (drag_weights_) ImGui::TextDisabled("GPU: top-%d while dragging, exact when still", kDragTopK);
+  } else if (scene_.has_cage()) {
+    ImGui::TextDisabled("Not bound");
   }
-  ImGui::End();
+  if (!bind_error_.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.40f, 1.0f));
+    ImGui::TextWrapped("%s", bind_error_.c_str());
+    ImGui::PopStyleColor();
+    if (ImGui::SmallButton("Retry bind")) have_request_ = false;
+  }
+  // Side by side: the original and up to three panels in all, one camera for all of them.
+  ImGui::TextDisabled("Compare side by side");
+  bool original = compare_original_;
+  bool changed = ImGui::Checkbox("original", &original);
+  std::vector<CoordMethod> methods = compare_methods_;
+  for (size_t k = 0; k < std::size(kMethods); ++k) {
+    const MethodInfo& m = kMethods[k];
+    if (k != 2) ImGui::SameLine();  // two rows of three
+    bool on = std::find(methods.begin(), methods.end(), m.method) != methods.end();
+    if (ImGui::Checkbox(coord_method_name(m.method).c_str(), &on)) {
+      changed = true;
+      if (on) methods.push_back(m.method);
+      else methods.erase(std::find(methods.begin(), methods.end(), m.method));
+    }
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.label);
+  }
+  if (changed) attempt([&] { set_comparison(original, methods); });
+  bool flat = view_2d_;
+  if (ImGui::Checkbox("2D view (looking down z)", &flat)) set_view_2d(flat);
+}
+
+// Selection: the selected handles' position (centroid), framing, select none.
+void Editor::draw_selection_panel() {
+  if (!ImGui::CollapsingHeader("Selection", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  const auto& sel = scene_.selection;
+  if (sel.empty()) {
+    ImGui::TextDisabled("Click a cage handle to select it");
+  } else {
+    if (sel.size() == 1) ImGui::Text("Handle %d", sel[0]);
+    else ImGui::Text("%zu handles (centroid)", sel.size());
+    const Eigen::Vector3d c = selection_centroid();
+    float v[3] = {float(c.x()), float(c.y()), float(c.z())};
+    const float speed = float(0.002 * bbox_diagonal(scene_.mesh->V));
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::DragFloat3("##pos", v, speed, 0, 0, "%.3f")) {
+      const Eigen::Vector3d delta = Eigen::Vector3d(v[0], v[1], v[2]) - c;
+      if (sel.size() == 1)
+        attempt([&] { execute(make_set_position(scene_, sel[0], Eigen::Vector3d(v[0], v[1], v[2])), true); });
+      else
+        attempt([&] { execute(make_move_handles(scene_, sel, delta), true); });
+    }
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
+    if (ImGui::Button("Frame selection")) frame_selection();
+    ImGui::SameLine();
+    if (ImGui::Button("Select none")) scene_.selection.clear();
+  }
+}
+
+// Display: what is drawn, the heatmap's colormap, whether the deformer stack applies.
+void Editor::draw_display_panel() {
+  if (!ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) return;
+  RenderStyle& st = renderer_.style();
+  ImGui::Checkbox("Mesh", &st.show_mesh);
+  ImGui::SameLine(panel_w_ * 0.5f);
+  ImGui::Checkbox("Wireframe", &st.show_wireframe);
+  ImGui::Checkbox("Cage", &st.show_cage);
+  ImGui::SameLine(panel_w_ * 0.5f);
+  ImGui::Checkbox("Handles", &st.show_handles);
+  ImGui::Checkbox("Ground grid", &st.show_grid);
+  ImGui::SameLine(panel_w_ * 0.5f);
+  ImGui::Checkbox("Heatmap (H)", &show_heatmap_);
+  if (show_heatmap_) {
+    int cm = st.colormap == Colormap::Viridis ? 0 : 1;
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::Combo("##colormap", &cm, "Viridis\0Turbo\0")) {
+      st.colormap = cm == 0 ? Colormap::Viridis : Colormap::Turbo;
+      shown_heatmap_column_ = -2;
+    }
+    if (scene_.selection.empty()) ImGui::TextDisabled("Select a handle to see its weights");
+  }
+  if (scene_.stack) {
+    const std::string label = scene_.stack_file.empty() ? std::string("Apply deformers")
+                                                        : "Deformer stack: " + file_name(scene_.stack_file);
+    if (ImGui::Checkbox(label.c_str(), &apply_stack_))
+      positions_dirty_ = true;
+  }
+}
+
+// History: undo / redo.
+void Editor::draw_history_panel() {
+  if (!ImGui::CollapsingHeader("History")) return;
+  ImGui::TextDisabled("%zu undo / %zu redo steps", history_.undo_count(), history_.redo_count());
+  ImGui::BeginDisabled(!history_.can_undo());
+  if (ImGui::Button("Undo")) undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!history_.can_redo());
+  if (ImGui::Button("Redo")) redo();
+  ImGui::EndDisabled();
+  if (history_.can_undo()) ImGui::TextDisabled("Last: %s", history_.undo_name().c_str());
 }
 
 void Editor::draw_status_bar() {
@@ -649,27 +665,34 @@ void Editor::draw_popups() {
   if (offer_box_cage_ && !ImGui::IsPopupOpen("No cage")) ImGui::OpenPopup("No cage");
   ImGui::SetNextWindowPos(centre, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (ImGui::BeginPopupModal("No cage", nullptr, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings)) {
-    ImGui::TextUnformatted("This mesh has no cage. Create a box cage around it?");
+    auto close = [&] {
+      offer_box_cage_ = false;
+      ImGui::CloseCurrentPopup();
+    };
+    ImGui::TextUnformatted("This mesh has no cage. Put one around it?");
+    ImGui::Spacing();
+    ImGui::TextDisabled("Box cage (quads)");
     ImGui::SetNextItemWidth(220 * ui_scale_);
     ImGui::SliderInt("subdivisions", &box_subdivisions_, 1, 8);
     const int n = box_subdivisions_;
     ImGui::TextDisabled("%d handles, %d quads", (n + 1) * (n + 1) * (n + 1) - (n - 1) * (n - 1) * (n - 1), 6 * n * n);
     if (ImGui::Button("Create box cage", ImVec2(160 * ui_scale_, 0))) {
-      offer_box_cage_ = false;
-      ImGui::CloseCurrentPopup();
+      close();
       attempt([&] { execute(make_create_box_cage(scene_, box_subdivisions_)); });
     }
-    ImGui::SameLine();
+    ImGui::Spacing();
+    ImGui::TextDisabled("Automatic cage (tight, triangles; preview in the Cage panel)");
+    if (draw_cage_generation_options("Generate cage", 400 * ui_scale_)) {
+      close();
+      attempt([&] { start_cage_generation(cage_options_); });
+    }
+    ImGui::Separator();
     if (ImGui::Button("Load a cage…", ImVec2(130 * ui_scale_, 0))) {
-      offer_box_cage_ = false;
-      ImGui::CloseCurrentPopup();
+      close();
       open_file_dialog(FileAction::LoadCage);
     }
     ImGui::SameLine();
-    if (ImGui::Button("Not now", ImVec2(100 * ui_scale_, 0))) {
-      offer_box_cage_ = false;
-      ImGui::CloseCurrentPopup();
-    }
+    if (ImGui::Button("Not now", ImVec2(100 * ui_scale_, 0))) close();
     ImGui::EndPopup();
   }
 }

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "app/commands.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 static void print_usage() {
   std::printf(
@@ -13,6 +13,7 @@ static void print_usage() {
       "       cagewarp deform MESH --cage CAGE --pose POSED --coords METHOD -o OUT\n"
       "       cagewarp render [SCENE.json | MESH --cage CAGE --pose POSED] -o shot.png [--size WxH]\n"
       "       cagewarp export-anim SCENE.json -o out.glb [--fps N] [--frames A:B]\n"
+      "       cagewarp cage MESH -o CAGE.obj [--faces N] [--offset D] [--symmetry auto|x|y|z|none]\n"
       "run `cagewarp COMMAND --help` for a command's options\n");
 }
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
       if (cmd == "deform") return cw::app::run_deform(argc - 2, argv + 2);
       if (cmd == "render") return cw::app::run_render(argc - 2, argv + 2);
       if (cmd == "export-anim") return cw::app::run_export_anim(argc - 2, argv + 2);
+      if (cmd == "cage") return cw::app::run_cage(argc - 2, argv + 2);
       if (cmd == "--help" || cmd == "-h" || cmd == "help") {
         print_usage();
         return 0;

@@ -6,7 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "core/error.h"
+#include "app/cage_generator_job.h"
+#include "core/base/error.h"
 
 namespace cw::app {
 
@@ -37,6 +38,7 @@ const std::map<std::string, Signature>& signatures() {
       {"redo", {Args::None, 0, 0, "redo"}},
       {"method", {Args::Text, 0, 0, "method NAME"}},
       {"box-cage", {Args::Ints, 1, 1, "box-cage N"}},
+      {"generate-cage", {Args::Numbers, 1, 2, "generate-cage MAX_TRIANGLES [OFFSET] [auto|x|y|z|none]"}},
       {"open", {Args::Text, 0, 0, "open PATH"}},
       {"load-cage", {Args::Text, 0, 0, "load-cage PATH"}},
       {"load-pose", {Args::Text, 0, 0, "load-pose PATH"}},
@@ -147,18 +149,33 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
           cmd.text = "shift";
           args.pop_back();
         }
+        double ignored = 0;
+        if (cmd.verb == "generate-cage" && args.size() >= 2 && !parse_number(args.back(), ignored)) {
+          // optional trailing symmetry word
+          const std::string& w = args.back();
+          try {
+            parse_cage_symmetry(w);
+          } catch (const Error&) {
+            throw usage("'" + w + "' is neither an offset nor a symmetry (auto, x, y, z or none)");
+          }
+          cmd.text = w;
+          args.pop_back();
+        }
         const int n = static_cast<int>(args.size());
         if (n < sig.min_count || (sig.max_count >= 0 && n > sig.max_count))
           throw usage("wrong number of arguments");
         for (size_t k = 0; k < args.size(); ++k) {
           double v = 0;
           if (!parse_number(args[k], v)) throw usage("'" + args[k] + "' is not a number");
-          const bool integer_slot = sig.kind == Args::Ints || (cmd.verb == "set-position" && k == 0) ||
+          const bool integer_slot = sig.kind == Args::Ints ||
+                                    ((cmd.verb == "set-position" || cmd.verb == "generate-cage") && k == 0) ||
                                     ((cmd.verb == "pose-joint" || cmd.verb == "pose-joint-euler" || cmd.verb == "drag-joint") && k == 0) ||
                                     (cmd.verb == "set-falloff" && k == 0) ||
                                     (cmd.verb == "move-lattice-point" && k + 3 < args.size());
           if (integer_slot && (v != std::floor(v) || v < 0))
             throw usage("'" + args[k] + "' must be a non-negative integer");
+          if (cmd.verb == "generate-cage" && k == 1 && !(v >= 0 && v <= 1))
+            throw usage("the offset is a fraction of the diagonal between 0 (automatic) and 1");
           cmd.numbers.push_back(v);
         }
         break;

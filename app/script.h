@@ -14,6 +14,11 @@
 //   reset-pose | undo | redo
 //   method NAME                 bary | mvc | mvc2d | hc | gc (waits for the bind)
 //   box-cage N                  replace the cage by a box cage with N subdivisions
+//   generate-cage N [OFFSET] [auto|x|y|z|none]
+//                               replace the cage by an automatic cage (core/geometry/cage_generation.h) of
+//                               at most N triangles, OFFSET the clearance as a fraction of the mesh's diagonal
+//                               (default 0 = automatic), symmetry default auto; runs on the editor's worker
+//                               (frames are drawn meanwhile), then is accepted as one undo step
 //   open PATH                   open a scene (.json) or a mesh
 //   load-cage PATH | load-pose PATH
 //   camera YAW PITCH [DISTANCE] orbit camera angles in degrees

@@ -6,7 +6,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <string>
 
-#include "core/error.h"
+#include "core/base/error.h"
 
 namespace cw {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstdlib>
 
-#include "core/error.h"
-#include "core/resources.h"
+#include "core/base/error.h"
+#include "core/base/resources.h"
 
 // The stb implementations live in this one translation unit.
 #define STB_IMAGE_WRITE_IMPLEMENTATION

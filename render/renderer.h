@@ -3,6 +3,19 @@
 // handles, an optional weight heatmap, a ground grid and a gradient background. One implementation
 // for both context backends (context.h); it only needs a current OpenGL >= 4.1 core context.
 //
+// Per-frame flow, and the file (render/) that does each step; one Renderer, its state in
+// Renderer::Impl (renderer_internal.h):
+//  1. set_weights: upload W once per bind (sparse pairs or dense rows)   deform_pass.cpp
+//  2. set_controls: upload C every frame (and O, set_vertex_offsets)     deform_pass.cpp
+//  3. draw / render_image: renderer.cpp runs the frame (update_deformation, then draw), owns the
+//     GL objects, the offscreen target and the read-backs:
+//     a. deform pass: transform feedback W * C (+ O) -> positions, heat  deform_pass.cpp
+//     b. normals pass: transform feedback -> deformed vertex normals     normals_pass.cpp
+//     c. background, then the shaded (or heatmap) mesh draw              renderer.cpp, mesh_pass.cpp
+//     d. overlays: grid, wireframe, cage lines, handles                  overlays.cpp
+//  On software rasterisers an upload that moves only some controls of a sparse W makes a and b
+//  partial updates over the vertices it reaches (and their neighbours)   partial_updates.cpp
+//
 // Skinning by the weight matrix (the central idea of cagewarp): deformed = W * C.
 //  - set_weights(W) uploads W ONCE per bind. Sparse W (e.g. W.top_k(K), any K) becomes a texture
 //    buffer of (control index, weight) pairs plus a per-vertex (offset, count) attribute; dense W
@@ -28,8 +41,8 @@
 #include <memory>
 #include <vector>
 
-#include "core/mesh.h"
-#include "core/weight_matrix.h"
+#include "core/geometry/mesh.h"
+#include "core/weights/weight_matrix.h"
 #include "render/camera.h"
 #include "render/colormap.h"
 #include "render/image.h"

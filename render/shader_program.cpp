@@ -3,8 +3,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/resources.h"
+#include "core/base/error.h"
+#include "core/base/resources.h"
 #include "render/gl_common.h"
 
 namespace cw {

@@ -7,11 +7,11 @@
 
 #include <cmath>
 
-#include "core/animated_ffd.h"
-#include "core/error.h"
-#include "core/ffd_lattice.h"
-#include "core/global_deformations.h"
-#include "core/mesh.h"
+#include "core/animation/animated_ffd.h"
+#include "core/base/error.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/deformers/global_deformations.h"
+#include "core/geometry/mesh.h"
 
 using namespace cw;
 using cw_test::make_bar;

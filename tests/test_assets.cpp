@@ -22,14 +22,14 @@
 #include "assets/generator/cage_simplification.h"
 #include "assets/generator/creature_model.h"
 #include "assets/generator/implicit_field.h"
-#include "assets/generator/marching_tetrahedra.h"
-#include "assets/generator/mesh_checks.h"
+#include "core/geometry/marching_tetrahedra.h"
+#include "core/geometry/mesh_checks.h"
 #include "assets/generator/smooth_onto_surface.h"
-#include "core/cage_validation.h"
-#include "core/error.h"
-#include "core/mesh.h"
-#include "core/obj_io.h"
-#include "core/winding_number.h"
+#include "core/geometry/cage_validation.h"
+#include "core/base/error.h"
+#include "core/geometry/mesh.h"
+#include "core/io/obj_io.h"
+#include "core/geometry/winding_number.h"
 
 namespace fs = std::filesystem;
 using namespace cw;
@@ -59,7 +59,7 @@ void expect_closed_oriented_manifold(const Eigen::MatrixXd& V, const Eigen::Matr
   EXPECT_EQ(int(V.rows()) - int(directed.size() / 2) + int(T.rows()), 2) << what << ": Euler characteristic";
 }
 
-double signed_volume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
+double volume_of(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
   double vol = 0;
   for (Eigen::Index t = 0; t < T.rows(); ++t)
     vol += Eigen::Vector3d(V.row(T(t, 0))).dot(Eigen::Vector3d(V.row(T(t, 1))).cross(Eigen::Vector3d(V.row(T(t, 2)))));
@@ -78,7 +78,7 @@ double min_angle_degrees(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) {
 }
 
 // Closest distance from p to triangle abc: the plane when the projection falls inside, else the edges.
-double point_triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+double distance_to_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                const Eigen::Vector3d& c) {
   const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
   const Eigen::Vector3d q = p - n * n.dot(p - a);
@@ -144,7 +144,7 @@ TEST_F(Assets, CreatureIsALargeClosedOutwardTriangleMesh) {
   EXPECT_LT(fs::file_size(asset("creature.obj")), 3u * 1024 * 1024);
   const Eigen::MatrixXi T = triangles_only(*creature);
   expect_closed_oriented_manifold(creature->V, T, "creature");
-  const double volume = signed_volume(creature->V, T);
+  const double volume = volume_of(creature->V, T);
   EXPECT_GT(volume, 0.5);  // outward, and a body, not a sliver (the model is about 3.1 units long)
   // feet on the ground, y up, facing +z
   EXPECT_NEAR(creature->V.col(1).minCoeff(), 0.0, 0.03);
@@ -171,7 +171,7 @@ TEST_F(Assets, CageIsACoarseClosedOutwardCleanMesh) {
   EXPECT_LE(cage->num_vertices(), 300);
   const Eigen::MatrixXi T = triangles_only(*cage);
   expect_closed_oriented_manifold(cage->V, T, "cage");
-  EXPECT_GT(signed_volume(cage->V, T), 0);
+  EXPECT_GT(volume_of(cage->V, T), 0);
   EXPECT_GT(min_angle_degrees(cage->V, T), 5.0);  // no degenerate or needle triangles
   EXPECT_EQ(crossing_pairs(cage->V, T), 0);
   Mesh copy = *cage;
@@ -189,14 +189,14 @@ TEST_F(Assets, CageStrictlyEnclosesEveryCreatureVertex) {
   double closest = 1e9;
   for (Eigen::Index i = 0; i < creature->V.rows(); i += 3)
     for (Eigen::Index t = 0; t < T.rows(); ++t)
-      closest = std::min(closest, point_triangle_distance(creature->V.row(i).transpose(), cage->V.row(T(t, 0)).transpose(),
+      closest = std::min(closest, distance_to_triangle(creature->V.row(i).transpose(), cage->V.row(T(t, 0)).transpose(),
                                                           cage->V.row(T(t, 1)).transpose(), cage->V.row(T(t, 2)).transpose()));
   EXPECT_GT(closest, 0.01);  // a margin, not a touch
 }
 
 TEST_F(Assets, CageFollowsTheShape) {
-  const double creature_volume = signed_volume(creature->V, triangulate(creature->F));
-  const double cage_volume = signed_volume(cage->V, triangulate(cage->F));
+  const double creature_volume = volume_of(creature->V, triangulate(creature->F));
+  const double cage_volume = volume_of(cage->V, triangulate(cage->F));
   const Eigen::Vector3d extent = bbox_max(creature->V) - bbox_min(creature->V);
   // far tighter than the bounding box (which is ~8x the creature's volume)
   EXPECT_LT(cage_volume, 2.5 * creature_volume);
@@ -224,7 +224,7 @@ TEST_F(Assets, PosedCageIsTheSameCageMoved) {
   const Eigen::MatrixXi T = triangulate(posed->F);
   expect_closed_oriented_manifold(posed->V, T, "posed cage");
   EXPECT_EQ(crossing_pairs(posed->V, T), 0);
-  const double rest_volume = signed_volume(cage->V, T), posed_volume = signed_volume(posed->V, T);
+  const double rest_volume = volume_of(cage->V, T), posed_volume = volume_of(posed->V, T);
   EXPECT_NEAR(posed_volume / rest_volume, 1.0, 0.15);  // rotations of parts: volume roughly kept
 }
 
@@ -236,7 +236,7 @@ TEST(BarAssets, BarIsACappedCylinderInsideItsBoxCage) {
   expect_closed_oriented_manifold(bar.V, T, "bar");
   // radius 0.25, z in [-1, 1]: the volume of the inscribed 64-gon prism, pi r^2 L sin(2 pi/64) / (2 pi/64)
   const double r = 0.25, L = 2.0, polygon = std::sin(2 * M_PI / 64) / (2 * M_PI / 64);
-  EXPECT_NEAR(signed_volume(bar.V, T), M_PI * r * r * L * polygon, 1e-3);
+  EXPECT_NEAR(volume_of(bar.V, T), M_PI * r * r * L * polygon, 1e-3);
   EXPECT_NEAR(bar.V.col(2).minCoeff(), -1.0, 1e-6);
   EXPECT_NEAR(bar.V.col(2).maxCoeff(), 1.0, 1e-6);
   for (Eigen::Index i = 0; i < bar.V.rows(); ++i) EXPECT_LE(bar.V.row(i).head<2>().norm(), r + 1e-5);
@@ -248,7 +248,7 @@ TEST(BarAssets, BarIsACappedCylinderInsideItsBoxCage) {
   for (const auto& f : box.F) EXPECT_EQ(f.size(), 4u);
   const Eigen::MatrixXi BT = triangulate(box.F);
   expect_closed_oriented_manifold(box.V, BT, "bar cage");
-  EXPECT_NEAR(signed_volume(box.V, BT), 0.7 * 0.7 * 2.2, 1e-9);
+  EXPECT_NEAR(volume_of(box.V, BT), 0.7 * 0.7 * 2.2, 1e-9);
   EXPECT_EQ(count_points_outside_cage(bar.V, box), 0);
 }
 
@@ -338,7 +338,7 @@ ga::ImplicitField unit_sphere() {
 void sphere_mesh(double h, Eigen::MatrixXd& V, Eigen::MatrixXi& F) {
   const ga::ImplicitField f = unit_sphere();
   const int n = int(std::ceil(2.6 / h)) + 1;
-  ga::marching_tetrahedra([&](const Eigen::Vector3d& p) { return f.value(p); }, Eigen::Vector3d::Constant(-1.3), h,
+  cw::marching_tetrahedra([&](const Eigen::Vector3d& p) { return f.value(p); }, Eigen::Vector3d::Constant(-1.3), h,
                           Eigen::Vector3i::Constant(n), V, F);
 }
 }  // namespace
@@ -349,15 +349,15 @@ TEST(MarchingTetrahedra, SphereIsClosedOutwardAndConvergesToTheVolume) {
     Eigen::MatrixXd V;
     Eigen::MatrixXi F;
     sphere_mesh(h, V, F);
-    EXPECT_EQ(ga::closed_manifold_problem(V, F), "");
-    EXPECT_EQ(ga::euler_characteristic(V, F), 2);
+    EXPECT_EQ(cw::closed_manifold_problem(V, F), "");
+    EXPECT_EQ(cw::euler_characteristic(V, F), 2);
     std::vector<int> component;
-    EXPECT_EQ(ga::face_components(F, component), 1);
+    EXPECT_EQ(cw::face_components(F, component), 1);
     // vertices lie on grid edges where the interpolated |p| - 1 vanishes: within O(h^2) of the sphere
     const Eigen::VectorXd r = V.rowwise().norm();
     EXPECT_LT((r.array() - 1).abs().maxCoeff(), h * h);
     // a polyhedron inscribed in the sphere: a little less than 4/3 pi, converging with h
-    const double error = 4.0 / 3.0 * M_PI - ga::signed_volume(V, F);
+    const double error = 4.0 / 3.0 * M_PI - cw::signed_volume(V, F);
     EXPECT_GT(error, 0);
     EXPECT_LT(error, previous_error / 2);
     previous_error = error;
@@ -369,22 +369,22 @@ TEST(MarchingTetrahedra, RejectsABadGrid) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   auto f = [](const Eigen::Vector3d& p) { return p.norm() - 1; };
-  EXPECT_THROW(ga::marching_tetrahedra(f, Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(1, 5, 5), V, F), Error);
-  EXPECT_THROW(ga::marching_tetrahedra(f, Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3i(5, 5, 5), V, F), Error);
+  EXPECT_THROW(cw::marching_tetrahedra(f, Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(1, 5, 5), V, F), Error);
+  EXPECT_THROW(cw::marching_tetrahedra(f, Eigen::Vector3d::Zero(), 0.0, Eigen::Vector3i(5, 5, 5), V, F), Error);
   auto nan_field = [](const Eigen::Vector3d&) { return std::nan(""); };
-  EXPECT_THROW(ga::marching_tetrahedra(nan_field, Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(3, 3, 3), V, F), Error);
+  EXPECT_THROW(cw::marching_tetrahedra(nan_field, Eigen::Vector3d::Zero(), 0.1, Eigen::Vector3i(3, 3, 3), V, F), Error);
 }
 
 TEST(SmoothOntoSurface, KeepsVerticesOnTheSurfaceAndImprovesTriangles) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   sphere_mesh(0.15, V, F);
-  const double before = ga::min_triangle_angle(V, F);
+  const double before = cw::min_triangle_angle(V, F);
   ga::smooth_onto_surface(V, F, unit_sphere(), 5);
   EXPECT_LT((V.rowwise().norm().array() - 1).abs().maxCoeff(), 1e-6);
-  EXPECT_GT(ga::min_triangle_angle(V, F), before);
-  EXPECT_EQ(ga::closed_manifold_problem(V, F), "");
-  EXPECT_GT(ga::signed_volume(V, F), 0);
+  EXPECT_GT(cw::min_triangle_angle(V, F), before);
+  EXPECT_EQ(cw::closed_manifold_problem(V, F), "");
+  EXPECT_GT(cw::signed_volume(V, F), 0);
 }
 
 TEST(MeshChecks, DetectOpenFlippedAndCrossingMeshes) {
@@ -392,23 +392,23 @@ TEST(MeshChecks, DetectOpenFlippedAndCrossingMeshes) {
   V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1;
   Eigen::MatrixXi F(4, 3);
   F << 0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3;  // outward tetrahedron
-  EXPECT_EQ(ga::closed_manifold_problem(V, F), "");
-  EXPECT_NEAR(ga::signed_volume(V, F), 1.0 / 6.0, 1e-15);
-  EXPECT_EQ(ga::euler_characteristic(V, F), 2);
-  EXPECT_EQ(ga::self_intersections(V, F), 0);
+  EXPECT_EQ(cw::closed_manifold_problem(V, F), "");
+  EXPECT_NEAR(cw::signed_volume(V, F), 1.0 / 6.0, 1e-15);
+  EXPECT_EQ(cw::euler_characteristic(V, F), 2);
+  EXPECT_EQ(cw::self_intersections(V, F), 0);
   Eigen::MatrixXi open = F.topRows(3);
-  EXPECT_NE(ga::closed_manifold_problem(V, open).find("boundary"), std::string::npos);
+  EXPECT_NE(cw::closed_manifold_problem(V, open).find("boundary"), std::string::npos);
   Eigen::MatrixXi flipped = F;
   flipped.row(3) << 1, 3, 2;
-  EXPECT_NE(ga::closed_manifold_problem(V, flipped), "");
+  EXPECT_NE(cw::closed_manifold_problem(V, flipped), "");
   // two triangles piercing each other
   Eigen::MatrixXd X(6, 3);
   X << -1, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0.5, -1, 0, 0.5, 1, 0, -1, 0;
   Eigen::MatrixXi XF(2, 3);
   XF << 0, 1, 2, 3, 4, 5;
-  EXPECT_EQ(ga::self_intersections(X, XF), 1);
-  EXPECT_NEAR(ga::point_triangle_distance({0.2, 0.2, 2.0}, V.row(0), V.row(1), V.row(2)), 2.0, 1e-15);
-  EXPECT_NEAR(ga::point_triangle_distance({-1, 0, 0}, V.row(0), V.row(1), V.row(2)), 1.0, 1e-15);
+  EXPECT_EQ(cw::self_intersections(X, XF), 1);
+  EXPECT_NEAR(distance_to_triangle({0.2, 0.2, 2.0}, V.row(0), V.row(1), V.row(2)), 2.0, 1e-15);
+  EXPECT_NEAR(distance_to_triangle({-1, 0, 0}, V.row(0), V.row(1), V.row(2)), 1.0, 1e-15);
 }
 
 TEST(CageSimplification, CoarsensAnOffsetSphereWhileEnclosingTheShape) {
@@ -420,7 +420,7 @@ TEST(CageSimplification, CoarsensAnOffsetSphereWhileEnclosingTheShape) {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
   const int n = 23;
-  ga::marching_tetrahedra([&](const Eigen::Vector3d& p) { return inflated.value(p); }, Eigen::Vector3d::Constant(-1.65),
+  cw::marching_tetrahedra([&](const Eigen::Vector3d& p) { return inflated.value(p); }, Eigen::Vector3d::Constant(-1.65),
                           0.15, Eigen::Vector3i::Constant(n), V, F);
   const int dense = int(V.rows());
   ga::CageSimplificationOptions opt;
@@ -430,10 +430,10 @@ TEST(CageSimplification, CoarsensAnOffsetSphereWhileEnclosingTheShape) {
   EXPECT_LT(V.rows(), dense / 4);
   EXPECT_GE(V.rows(), 20);
   EXPECT_LE(V.rows(), 40);
-  EXPECT_EQ(ga::closed_manifold_problem(V, F), "");
-  EXPECT_EQ(ga::euler_characteristic(V, F), 2);
-  EXPECT_EQ(ga::self_intersections(V, F), 0);
-  EXPECT_GT(ga::min_triangle_angle(V, F), opt.min_angle_degrees * M_PI / 180 - 1e-9);
+  EXPECT_EQ(cw::closed_manifold_problem(V, F), "");
+  EXPECT_EQ(cw::euler_characteristic(V, F), 2);
+  EXPECT_EQ(cw::self_intersections(V, F), 0);
+  EXPECT_GT(cw::min_triangle_angle(V, F), opt.min_angle_degrees * M_PI / 180 - 1e-9);
   const Eigen::VectorXd w = winding_number(V, F, S);
   EXPECT_GT(w.minCoeff(), 0.999);
   // every face stays outside the shape by the clearance: all cage vertices and face centres
@@ -466,17 +466,17 @@ TEST(BarModel, CountsAndBoxCageLattice) {
   const Mesh bar = ga::make_bar(0.5, 3.0, 12, 5, 3);
   EXPECT_EQ(bar.num_vertices(), 12 * 5 + 2 * (12 * 2 + 1));
   const Eigen::MatrixXi T = triangulate(bar.F);
-  EXPECT_EQ(ga::closed_manifold_problem(bar.V, T), "");
+  EXPECT_EQ(cw::closed_manifold_problem(bar.V, T), "");
   const double polygon_area = 0.5 * 12 * 0.25 * std::sin(2 * M_PI / 12);
-  EXPECT_NEAR(ga::signed_volume(bar.V, T), polygon_area * 3.0, 1e-12);
+  EXPECT_NEAR(cw::signed_volume(bar.V, T), polygon_area * 3.0, 1e-12);
   EXPECT_THROW(ga::make_bar(0.5, 3.0, 2, 5, 3), Error);
 
   const Mesh box = ga::make_box_cage_with_cells({0, 0, 0}, {1, 2, 3}, {1, 2, 3});
   EXPECT_EQ(box.num_vertices(), 2 * 3 * 4 - 0);  // no interior lattice points with a single x cell
   EXPECT_EQ(box.num_faces(), 2 * (1 * 2 + 2 * 3 + 1 * 3));
   const Eigen::MatrixXi BT = triangulate(box.F);
-  EXPECT_EQ(ga::closed_manifold_problem(box.V, BT), "");
-  EXPECT_NEAR(ga::signed_volume(box.V, BT), 6.0, 1e-12);
+  EXPECT_EQ(cw::closed_manifold_problem(box.V, BT), "");
+  EXPECT_NEAR(cw::signed_volume(box.V, BT), 6.0, 1e-12);
   EXPECT_THROW(ga::make_box_cage_with_cells({0, 0, 0}, {1, 1, 1}, {0, 1, 1}), Error);
 }
 

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <random>
 
-#include "core/barycentric_coordinates.h"
-#include "core/cage_2d.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
+#include "core/coordinates/barycentric_coordinates.h"
+#include "core/geometry/cage_2d.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
 
 using namespace cw;
 

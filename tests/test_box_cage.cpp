@@ -4,8 +4,8 @@
 #include <map>
 #include <utility>
 
-#include "core/box_cage.h"
-#include "core/error.h"
+#include "core/geometry/box_cage.h"
+#include "core/base/error.h"
 
 namespace {
 

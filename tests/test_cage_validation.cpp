@@ -6,9 +6,9 @@
 
 #include <functional>
 
-#include "core/cage_validation.h"
-#include "core/error.h"
-#include "core/obj_io.h"
+#include "core/geometry/cage_validation.h"
+#include "core/base/error.h"
+#include "core/io/obj_io.h"
 
 using namespace cw;
 

@@ -12,8 +12,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/mesh_io.h"
-#include "core/obj_io.h"
+#include "core/io/mesh_io.h"
+#include "core/io/obj_io.h"
 #include "tests/gltf_fixtures.h"
 
 namespace fs = std::filesystem;

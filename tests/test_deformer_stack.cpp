@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/deformer_stack.h"
-#include "core/error.h"
-#include "core/ffd_lattice.h"
-#include "core/global_deformations.h"
-#include "core/pick_and_pull.h"
+#include "core/deformers/deformer_stack.h"
+#include "core/base/error.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/deformers/global_deformations.h"
+#include "core/deformers/pick_and_pull.h"
 
 using namespace cw;
 namespace fs = std::filesystem;

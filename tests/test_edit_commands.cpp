@@ -7,7 +7,7 @@
 
 #include "app/edit_commands.h"
 #include "app/script.h"
-#include "core/error.h"
+#include "core/base/error.h"
 
 using cw::app::History;
 

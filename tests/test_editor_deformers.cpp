@@ -23,12 +23,12 @@
 
 #include "app/edit_commands.h"
 #include "app/editor_deformers.h"
-#include "core/error.h"
-#include "core/ffd_lattice.h"
-#include "core/mesh_io.h"
-#include "core/polyline_deformer.h"
-#include "core/resources.h"
-#include "core/scene.h"
+#include "core/base/error.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/io/mesh_io.h"
+#include "core/deformers/polyline_deformer.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -16,9 +16,9 @@
 #include <tuple>
 #include <sstream>
 
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/scene.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
 #include "render/image.h"
 
 namespace fs = std::filesystem;

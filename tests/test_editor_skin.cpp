@@ -1,6 +1,6 @@
 // The editor's Skin tool (issue #6). Model level, without a window: the bone-chain commands through the
 // History against cw::linear_blend_skinning, the view-axis rotation, undo, the scene-file round trip
-// (what core/scene_animation reads back equals what the editor shows) and bad input. End to end, under
+// (what core/scene/scene_animation reads back equals what the editor shows) and bad input. End to end, under
 // Xvfb: a script creates a chain, picks and drags joints, exports and saves; the exported mesh is the
 // LBS of the rest mesh, undo restores it, and `cagewarp export-anim` of the saved scene writes a glTF
 // skin that passes the Khronos validator.
@@ -20,12 +20,12 @@
 #include <sstream>
 
 #include "app/editor_skin.h"
-#include "core/euler_angles.h"
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/scene.h"
-#include "core/scene_animation.h"
+#include "core/animation/euler_angles.h"
+#include "core/base/error.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
+#include "core/scene/scene_animation.h"
 
 namespace fs = std::filesystem;
 using cw::app::BoneChainParams;

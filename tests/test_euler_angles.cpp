@@ -1,11 +1,11 @@
-// Euler XYZ <-> axis-angle for the editor's joint fields (core/euler_angles).
+// Euler XYZ <-> axis-angle for the editor's joint fields (core/animation/euler_angles).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
-#include "core/euler_angles.h"
+#include "core/animation/euler_angles.h"
 
 namespace {
 

@@ -4,9 +4,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/ffd_grid_2d.h"
-#include "core/ffd_lattice.h"
+#include "core/base/error.h"
+#include "core/deformers/ffd_grid_2d.h"
+#include "core/deformers/ffd_lattice.h"
 
 using namespace cw;
 

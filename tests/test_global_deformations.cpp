@@ -4,8 +4,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/global_deformations.h"
+#include "core/base/error.h"
+#include "core/deformers/global_deformations.h"
 
 using namespace cw;
 

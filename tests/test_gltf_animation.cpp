@@ -11,16 +11,16 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/animated_ffd.h"
-#include "core/box_cage.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/ffd_lattice.h"
-#include "core/global_deformations.h"
-#include "core/gltf_animation_export.h"
-#include "core/linear_blend_skinning.h"
-#include "core/gltf_io.h"
-#include "core/obj_io.h"
+#include "core/animation/animated_ffd.h"
+#include "core/geometry/box_cage.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/deformers/global_deformations.h"
+#include "core/animation/gltf_animation_export.h"
+#include "core/animation/linear_blend_skinning.h"
+#include "core/io/gltf_io.h"
+#include "core/io/obj_io.h"
 #include "tests/gltf_fixtures.h"
 
 using namespace cw;

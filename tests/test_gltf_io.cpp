@@ -11,11 +11,11 @@
 #include <fstream>
 #include <functional>
 
-#include "core/error.h"
-#include "core/gltf_io.h"
-#include "core/mesh_io.h"
-#include "core/obj_io.h"
-#include "core/resources.h"
+#include "core/base/error.h"
+#include "core/io/gltf_io.h"
+#include "core/io/mesh_io.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
 #include "tests/gltf_fixtures.h"
 
 namespace fs = std::filesystem;

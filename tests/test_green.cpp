@@ -11,12 +11,12 @@
 #include <limits>
 #include <random>
 
-#include "core/barycentric_coordinates.h"
-#include "core/cage_2d.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/green_coordinates.h"
-#include "core/weight_matrix.h"  // set_simd_baseline_only
+#include "core/coordinates/barycentric_coordinates.h"
+#include "core/geometry/cage_2d.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/coordinates/green_coordinates.h"
+#include "core/weights/weight_matrix.h"  // set_simd_baseline_only
 
 using namespace cw;
 using cw_test::cube_cage;

@@ -12,10 +12,10 @@
 #include <fstream>
 #include <random>
 
-#include "core/cage_2d.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/harmonic_coordinates.h"
+#include "core/geometry/cage_2d.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/coordinates/harmonic_coordinates.h"
 
 using namespace cw;
 using cw_test::cube_cage;

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <limits>
 
-#include "core/error.h"
-#include "core/keyframe_track.h"
-#include "core/timeline.h"
+#include "core/base/error.h"
+#include "core/animation/keyframe_track.h"
+#include "core/animation/timeline.h"
 
 using namespace cw;
 

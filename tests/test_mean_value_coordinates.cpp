@@ -9,12 +9,12 @@
 #include <cmath>
 #include <random>
 
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/mean_value_coordinates.h"
-#include "core/mesh.h"
-#include "core/weight_matrix.h"
-#include "core/winding_number.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/coordinates/mean_value_coordinates.h"
+#include "core/geometry/mesh.h"
+#include "core/weights/weight_matrix.h"
+#include "core/geometry/winding_number.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <utility>
 #include <vector>
 
-#include "core/mesh.h"
+#include "core/geometry/mesh.h"
 
 namespace cw_test {
 

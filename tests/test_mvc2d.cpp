@@ -7,10 +7,10 @@
 #include <cmath>
 #include <random>
 
-#include "core/cage_2d.h"
-#include "core/cage_binding.h"
-#include "core/error.h"
-#include "core/mean_value_coordinates_2d.h"
+#include "core/geometry/cage_2d.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/base/error.h"
+#include "core/coordinates/mean_value_coordinates_2d.h"
 
 using namespace cw;
 

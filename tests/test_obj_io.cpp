@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "core/error.h"
-#include "core/mesh_io.h"
-#include "core/obj_io.h"
+#include "core/base/error.h"
+#include "core/io/mesh_io.h"
+#include "core/io/obj_io.h"
 
 namespace fs = std::filesystem;
 using namespace cw;

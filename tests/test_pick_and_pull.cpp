@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "core/error.h"
-#include "core/pick_and_pull.h"
+#include "core/base/error.h"
+#include "core/deformers/pick_and_pull.h"
 
 using namespace cw;
 

@@ -5,8 +5,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "core/error.h"
-#include "core/polyline_deformer.h"
+#include "core/base/error.h"
+#include "core/deformers/polyline_deformer.h"
 
 using namespace cw;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "core/error.h"
+#include "core/base/error.h"
 #include "render/camera.h"
 
 namespace {

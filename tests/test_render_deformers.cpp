@@ -5,7 +5,7 @@
 //    `cagewarp render --stack`);
 //  - every coordinate method: mvc, gc, hc (small grid) on the default scene's posed cage, bary and
 //    mvc2d on a planar scene generated here, drawn on the GPU as W * C;
-//  - frames of a deformation tool moving through the bar (animated FFD case b, core/scene_animation.h).
+//  - frames of a deformation tool moving through the bar (animated FFD case b, core/scene/scene_animation.h).
 // Each image is compared with a 192x192 golden under tests/golden/ (tolerance: tests/image_compare.h;
 // regenerate with CAGEWARP_UPDATE_GOLDENS=1), the GPU's deformed positions are checked against the
 // CPU deformer, and the deformed render must differ clearly from the undeformed one, so a mesh that
@@ -27,12 +27,12 @@
 #include <unistd.h>
 #include <vector>
 
-#include "core/cage_binding.h"
-#include "core/deformer_stack.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/scene.h"
-#include "core/scene_animation.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/deformers/deformer_stack.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
+#include "core/scene/scene_animation.h"
 #include "render/camera.h"
 #include "render/context.h"
 #include "render/image.h"

@@ -14,10 +14,10 @@
 #include <random>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "core/mesh.h"
-#include "core/resources.h"
-#include "core/weight_matrix.h"
+#include "core/base/error.h"
+#include "core/geometry/mesh.h"
+#include "core/base/resources.h"
+#include "core/weights/weight_matrix.h"
 #include "render/context.h"
 #include "render/renderer.h"
 #include "tests/test_meshes.h"

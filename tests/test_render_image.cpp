@@ -10,9 +10,9 @@
 #include <memory>
 #include <unistd.h>
 
-#include "core/error.h"
-#include "core/mesh.h"
-#include "core/weight_matrix.h"
+#include "core/base/error.h"
+#include "core/geometry/mesh.h"
+#include "core/weights/weight_matrix.h"
 #include "render/colormap.h"
 #include "render/context.h"
 #include "render/image.h"

@@ -16,8 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "core/resources.h"
-#include "core/scene.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
 #include "render/context.h"
 #include "render/image.h"
 #include "render/renderer.h"

@@ -8,9 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "core/box_cage.h"
-#include "core/error.h"
-#include "core/scene.h"
+#include "core/geometry/box_cage.h"
+#include "core/base/error.h"
+#include "core/scene/scene.h"
 
 namespace fs = std::filesystem;
 

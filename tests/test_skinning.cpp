@@ -6,8 +6,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/error.h"
-#include "core/linear_blend_skinning.h"
+#include "core/base/error.h"
+#include "core/animation/linear_blend_skinning.h"
 
 using namespace cw;
 using cw_test::make_bar;

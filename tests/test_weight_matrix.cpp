@@ -8,9 +8,9 @@
 #include <random>
 #include <vector>
 
-#include "core/error.h"
-#include "core/huge_pages.h"
-#include "core/weight_matrix.h"
+#include "core/base/error.h"
+#include "core/weights/huge_pages.h"
+#include "core/weights/weight_matrix.h"
 #include "test_util.h"
 
 namespace {

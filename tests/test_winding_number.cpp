@@ -4,10 +4,10 @@
 
 #include <random>
 
-#include "core/error.h"
-#include "core/mesh.h"
-#include "core/weight_matrix.h"  // set_simd_baseline_only
-#include "core/winding_number.h"
+#include "core/base/error.h"
+#include "core/geometry/mesh.h"
+#include "core/weights/weight_matrix.h"  // set_simd_baseline_only
+#include "core/geometry/winding_number.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 //        through per-corner normal indices, positions welded so the mesh is closed.
 //   cage: axis-aligned box [-half_xy, half_xy]^2 x [-half_z, half_z] of quads, subdivided
 //        nx x ny x nz, closed, counter-clockwise seen from outside.
-#include "core/mesh.h"
+#include "core/geometry/mesh.h"
 
 namespace cw::assets {
 

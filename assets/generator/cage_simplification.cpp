@@ -9,18 +9,14 @@
 #include <tuple>
 #include <vector>
 
-#include "assets/generator/mesh_checks.h"
+#include "core/geometry/mesh_checks.h"
+#include "core/geometry/winding_number.h"
 
 namespace cw::assets {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-double solid_angle(const Vec3& p, const Vec3& A, const Vec3& B, const Vec3& C) {
-  const Vec3 a = A - p, b = B - p, c = C - p;
-  const double la = a.norm(), lb = b.norm(), lc = c.norm();
-  return 2.0 * std::atan2(a.dot(b.cross(c)), la * lb * lc + a.dot(b) * lc + b.dot(c) * la + c.dot(a) * lb);
-}
 
 // Uniform grid of point indices for box queries.
 struct PointGrid {
@@ -204,17 +200,6 @@ class Simplifier {
     return (f[k] == u || f[k] == v) ? p : pos_[size_t(f[k])];
   }
 
-  // Cosine of the smallest angle of triangle (a, b, c) (no trigonometry: this runs per candidate).
-  static double max_angle_cosine(const Vec3& a, const Vec3& b, const Vec3& c) {
-    const Vec3 q[3] = {a, b, c};
-    double best = -1;
-    for (int k = 0; k < 3; ++k) {
-      const Vec3 e1 = q[(k + 1) % 3] - q[k], e2 = q[(k + 2) % 3] - q[k];
-      const double len = e1.norm() * e2.norm();
-      best = std::max(best, len > 0 ? e1.dot(e2) / len : 1.0);
-    }
-    return best;
-  }
 
   // Normals may not turn too far; angles may not drop below the minimum unless the collapse improves
   // the worst angle of its neighbourhood (so slivers of the input can be collapsed away).

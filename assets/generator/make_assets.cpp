@@ -10,15 +10,16 @@
 #include "assets/generator/cage_pose.h"
 #include "assets/generator/cage_simplification.h"
 #include "assets/generator/creature_model.h"
-#include "assets/generator/marching_tetrahedra.h"
-#include "assets/generator/mesh_checks.h"
+#include "core/geometry/marching_tetrahedra.h"
+#include "core/geometry/closest_point.h"
+#include "core/geometry/mesh_checks.h"
 #include "assets/generator/obj_writer.h"
 #include "assets/generator/smooth_onto_surface.h"
-#include "core/cage_validation.h"
-#include "core/error.h"
-#include "core/mesh.h"
-#include "core/resources.h"
-#include "core/winding_number.h"
+#include "core/geometry/cage_validation.h"
+#include "core/base/error.h"
+#include "core/geometry/mesh.h"
+#include "core/base/resources.h"
+#include "core/geometry/winding_number.h"
 
 namespace fs = std::filesystem;
 using namespace cw;

@@ -4,8 +4,8 @@
 #include <cstdio>
 #include <sstream>
 
-#include "core/error.h"
-#include "core/resources.h"
+#include "core/base/error.h"
+#include "core/base/resources.h"
 
 namespace cw::assets {
 

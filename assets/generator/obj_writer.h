@@ -3,7 +3,7 @@
 // `vn` (per-corner indices FN), polygon faces. Written with cw::write_file_atomic.
 #include <string>
 
-#include "core/mesh.h"
+#include "core/geometry/mesh.h"
 
 namespace cw::assets {
 

@@ -9,12 +9,12 @@
 
 #include <filesystem>
 
-#include "core/cage_binding.h"
-#include "core/gltf_animation_export.h"
-#include "core/keyframe_track.h"
-#include "core/mesh_io.h"
-#include "core/resources.h"
-#include "core/timeline.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/animation/gltf_animation_export.h"
+#include "core/animation/keyframe_track.h"
+#include "core/io/mesh_io.h"
+#include "core/base/resources.h"
+#include "core/animation/timeline.h"
 
 namespace {
 

@@ -12,10 +12,10 @@
 #include <map>
 #include <utility>
 
-#include "core/cage_binding.h"
-#include "core/mesh.h"
-#include "core/obj_io.h"
-#include "core/resources.h"
+#include "core/coordinates/cage_binding.h"
+#include "core/geometry/mesh.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
 #include "tests/bench/bench_scene.h"
 
 namespace {

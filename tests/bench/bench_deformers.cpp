@@ -6,9 +6,9 @@
 
 #include <cmath>
 
-#include "core/ffd_lattice.h"
-#include "core/global_deformations.h"
-#include "core/pick_and_pull.h"
+#include "core/deformers/ffd_lattice.h"
+#include "core/deformers/global_deformations.h"
+#include "core/deformers/pick_and_pull.h"
 
 using namespace cw;
 

@@ -2,8 +2,8 @@
 // OBJ parse / format, glTF (GLB) export and import. In-memory, so disk speed does not enter.
 #include <benchmark/benchmark.h>
 
-#include "core/gltf_io.h"
-#include "core/obj_io.h"
+#include "core/io/gltf_io.h"
+#include "core/io/obj_io.h"
 
 namespace {
 

@@ -9,13 +9,13 @@
 #include <memory>
 #include <utility>
 
-#include "core/mean_value_coordinates.h"
-#include "core/mesh.h"
-#include "core/obj_io.h"
-#include "core/resources.h"
+#include "core/coordinates/mean_value_coordinates.h"
+#include "core/geometry/mesh.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
 #include "tests/bench/bench_scene.h"
-#include "core/weight_matrix.h"
-#include "core/winding_number.h"
+#include "core/weights/weight_matrix.h"
+#include "core/geometry/winding_number.h"
 
 namespace {
 

@@ -18,8 +18,8 @@
 #include <numeric>
 #include <vector>
 
-#include "core/resources.h"
-#include "core/scene.h"
+#include "core/base/resources.h"
+#include "core/scene/scene.h"
 #include "render/context.h"
 #include "render/renderer.h"
 #include "tests/test_meshes.h"

@@ -6,9 +6,9 @@
 #include <cstdio>
 #include <exception>
 
-#include "core/mesh.h"
-#include "core/obj_io.h"
-#include "core/resources.h"
+#include "core/geometry/mesh.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
 #include "tests/test_meshes.h"
 
 namespace cw_bench {

@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/deformer_stack.h"
-#include "core/obj_io.h"
-#include "core/resources.h"
+#include "core/deformers/deformer_stack.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
 
 using namespace cw;
 using json = nlohmann::json;

@@ -1,0 +1,775 @@
+#include "core/io/gltf_io.h"
+
+#include <tiny_gltf.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <algorithm>
+#include <array>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+#include "core/base/error.h"
+#include "core/io/obj_io.h"
+#include "core/base/resources.h"
+
+namespace cw {
+
+namespace {
+
+constexpr int kArrayBuffer = 34962;
+constexpr int kElementArrayBuffer = 34963;
+
+int component_size(int type) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+int component_count(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    case TINYGLTF_TYPE_MAT2: return 4;
+    case TINYGLTF_TYPE_MAT3: return 9;
+    case TINYGLTF_TYPE_MAT4: return 16;
+    default: return 0;
+  }
+}
+
+// Reads one component, converting normalized integers to [-1,1] / [0,1] as the spec says.
+double read_component(const unsigned char* p, int type, bool normalized) {
+  switch (type) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+      float f;
+      std::memcpy(&f, p, 4);
+      return f;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      const int8_t v = static_cast<int8_t>(p[0]);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    default: return 0;
+  }
+}
+
+// Validated, typed access to a model's accessors: every byte range is checked before reading.
+class AccessorReader {
+ public:
+  AccessorReader(const tinygltf::Model& model, const std::string& path) : model_(model), path_(path) {}
+
+  [[noreturn]] void fail(const std::string& problem) const { throw Error(path_, problem); }
+
+  const tinygltf::Accessor& accessor(int index, const std::string& role) const {
+    if (index < 0 || index >= static_cast<int>(model_.accessors.size()))
+      fail(role + " refers to accessor " + std::to_string(index) + " but the file has " +
+           std::to_string(model_.accessors.size()));
+    return model_.accessors[static_cast<size_t>(index)];
+  }
+
+  // Checks that `count` elements of `element_size` bytes at `offset` with `stride` fit in the bufferView
+  // and that the bufferView fits in its buffer; returns a pointer to the first element.
+  const unsigned char* view_range(int view_index, size_t offset, size_t count, size_t element_size, size_t stride,
+                                  const std::string& what) const {
+    if (view_index < 0 || view_index >= static_cast<int>(model_.bufferViews.size()))
+      fail(what + " refers to bufferView " + std::to_string(view_index) + " but the file has " +
+           std::to_string(model_.bufferViews.size()));
+    const tinygltf::BufferView& view = model_.bufferViews[static_cast<size_t>(view_index)];
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size()))
+      fail("bufferView " + std::to_string(view_index) + " refers to buffer " + std::to_string(view.buffer) +
+           " but the file has " + std::to_string(model_.buffers.size()));
+    const tinygltf::Buffer& buffer = model_.buffers[static_cast<size_t>(view.buffer)];
+    if (view.byteOffset > buffer.data.size() || view.byteLength > buffer.data.size() - view.byteOffset)
+      fail("bufferView " + std::to_string(view_index) + " (offset " + std::to_string(view.byteOffset) + ", length " +
+           std::to_string(view.byteLength) + ") exceeds buffer " + std::to_string(view.buffer) + " of " +
+           std::to_string(buffer.data.size()) + " bytes (truncated or missing buffer?)");
+    const std::string too_small = what + " does not fit in bufferView " + std::to_string(view_index) + " (" +
+                                  std::to_string(view.byteLength) + " bytes)";
+    if (offset > view.byteLength) fail(too_small);
+    if (count > 0) {
+      const size_t room = view.byteLength - offset;  // no overflow: every step stays below byteLength
+      if (element_size > room || (stride > 0 && count - 1 > (room - element_size) / stride)) fail(too_small);
+    }
+    return buffer.data.data() + view.byteOffset + offset;
+  }
+
+  // All elements of an accessor as doubles (#count x components, row-major), sparse substitution applied.
+  std::vector<double> read(int index, const std::string& role, int expected_components) const {
+    const tinygltf::Accessor& a = accessor(index, role);
+    const std::string what = role + " (accessor " + std::to_string(index) + ")";
+    const int nc = component_count(a.type);
+    const int cs = component_size(a.componentType);
+    if (nc == 0 || cs == 0) fail(what + " has an invalid type or component type");
+    if (expected_components > 0 && nc != expected_components)
+      fail(what + " has " + std::to_string(nc) + " components, expected " + std::to_string(expected_components));
+    const size_t count = a.count;
+    // Bounds before any arithmetic or allocation, so absurd counts cannot overflow or exhaust memory.
+    if (a.bufferView >= 0) {
+      if (a.bufferView >= static_cast<int>(model_.bufferViews.size()))
+        fail(what + " refers to bufferView " + std::to_string(a.bufferView) + " but the file has " +
+             std::to_string(model_.bufferViews.size()));
+      if (count > model_.bufferViews[static_cast<size_t>(a.bufferView)].byteLength)
+        fail(what + " has count " + std::to_string(count) + ", more than its bufferView can hold");
+    } else if (count > (size_t{1} << 27)) {
+      fail(what + " has an implausible count " + std::to_string(count));
+    }
+    if (a.sparse.isSparse && (a.sparse.count < 0 || static_cast<size_t>(a.sparse.count) > count))
+      fail(what + " has a sparse count larger than its count");
+    std::vector<double> out(count * static_cast<size_t>(nc), 0.0);
+    if (a.bufferView >= 0) {
+      const tinygltf::BufferView& view = model_.bufferViews[static_cast<size_t>(a.bufferView)];
+      const size_t element = static_cast<size_t>(nc * cs);
+      const size_t stride = view.byteStride ? view.byteStride : element;
+      if (stride < element) fail(what + " has a byteStride smaller than its element size");
+      const unsigned char* base = view_range(a.bufferView, a.byteOffset, count, element, stride, what);
+      for (size_t i = 0; i < count; ++i)
+        for (int c = 0; c < nc; ++c)
+          out[i * nc + c] = read_component(base + i * stride + static_cast<size_t>(c * cs), a.componentType, a.normalized);
+    } else if (!a.sparse.isSparse) {
+      // No bufferView and not sparse: all zeros per the spec (also what Draco leaves behind).
+    }
+    if (a.sparse.isSparse) {
+      const size_t n = static_cast<size_t>(a.sparse.count);
+      const int ics = component_size(a.sparse.indices.componentType);
+      if (ics == 0 || a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+          a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_BYTE ||
+          a.sparse.indices.componentType == TINYGLTF_COMPONENT_TYPE_SHORT)
+        fail(what + " has sparse indices of an invalid component type");
+      const unsigned char* ip = view_range(a.sparse.indices.bufferView, a.sparse.indices.byteOffset, n,
+                                           static_cast<size_t>(ics), static_cast<size_t>(ics), what + " sparse indices");
+      const size_t element = static_cast<size_t>(nc * cs);
+      const unsigned char* vp = view_range(a.sparse.values.bufferView, a.sparse.values.byteOffset, n, element, element,
+                                           what + " sparse values");
+      for (size_t k = 0; k < n; ++k) {
+        const size_t target = static_cast<size_t>(read_component(ip + k * ics, a.sparse.indices.componentType, false));
+        if (target >= count) fail(what + " sparse index " + std::to_string(target) + " is out of range");
+        for (int c = 0; c < nc; ++c)
+          out[target * nc + c] = read_component(vp + k * element + static_cast<size_t>(c * cs), a.componentType, a.normalized);
+      }
+    }
+    for (double x : out)
+      if (!std::isfinite(x)) fail(what + " contains NaN or infinite values");
+    return out;
+  }
+
+  // Index accessor values, each checked against vertex_count.
+  std::vector<int> read_indices(int index, const std::string& role, size_t vertex_count) const {
+    const tinygltf::Accessor& a = accessor(index, role);
+    if (a.type != TINYGLTF_TYPE_SCALAR ||
+        (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+         a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+         a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+      fail(role + " (accessor " + std::to_string(index) + ") must be scalar unsigned byte/short/int");
+    if (a.normalized) fail(role + " (accessor " + std::to_string(index) + ") must not be normalized");
+    std::vector<double> values = read(index, role, 1);
+    std::vector<int> out(values.size());
+    for (size_t i = 0; i < values.size(); ++i) {
+      if (values[i] >= static_cast<double>(vertex_count))
+        fail(role + " (accessor " + std::to_string(index) + ") index " + std::to_string(static_cast<long long>(values[i])) +
+             " is out of range: the primitive has " + std::to_string(vertex_count) + " vertices");
+      out[i] = static_cast<int>(values[i]);
+    }
+    return out;
+  }
+
+ private:
+  const tinygltf::Model& model_;
+  const std::string& path_;
+};
+
+Eigen::Matrix4d local_transform(const tinygltf::Node& node) {
+  Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
+  if (node.matrix.size() == 16) {
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) M(r, c) = node.matrix[static_cast<size_t>(c * 4 + r)];  // column-major
+    return M;
+  }
+  Eigen::Affine3d T = Eigen::Affine3d::Identity();
+  if (node.translation.size() == 3) T.translate(Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]));
+  if (node.rotation.size() == 4)
+    T.rotate(Eigen::Quaterniond(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]).normalized());
+  if (node.scale.size() == 3) T.scale(Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]));
+  return T.matrix();
+}
+
+// Image loader that keeps the encoded bytes (PNG/JPEG/...) untouched, so export re-embeds them exactly.
+bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
+  return true;
+}
+
+// Images are always embedded through bufferViews, so nothing is ever written beside the output.
+bool never_write_image(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) {
+  return false;
+}
+
+std::string sniff_mime(const std::vector<unsigned char>& b, const std::string& fallback) {
+  if (b.size() >= 8 && b[0] == 0x89 && b[1] == 'P' && b[2] == 'N' && b[3] == 'G') return "image/png";
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF) return "image/jpeg";
+  if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0)
+    return "image/webp";
+  return fallback;
+}
+
+struct Traversal {
+  const tinygltf::Model& model;
+  const AccessorReader& reader;
+  Mesh& mesh;
+  GltfSource& source;
+  std::vector<Eigen::Vector3d> V, N;
+  std::vector<Eigen::Vector2d> UV;
+  std::vector<bool> visited;
+
+  void visit(int node_index, const Eigen::Matrix4d& parent) {
+    if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size()))
+      reader.fail("scene refers to node " + std::to_string(node_index) + " but the file has " +
+                  std::to_string(model.nodes.size()));
+    if (visited[static_cast<size_t>(node_index)])
+      reader.fail("node " + std::to_string(node_index) + " is reached twice (cycle or several parents)");
+    visited[static_cast<size_t>(node_index)] = true;
+    const tinygltf::Node& node = model.nodes[static_cast<size_t>(node_index)];
+    const Eigen::Matrix4d world = parent * local_transform(node);
+    if (!world.allFinite()) reader.fail("node " + std::to_string(node_index) + " has a non-finite transform");
+    if (node.mesh >= 0) add_mesh(node_index, node.mesh, world);
+    for (int child : node.children) visit(child, world);
+  }
+
+  void add_mesh(int node_index, int mesh_index, const Eigen::Matrix4d& world) {
+    if (mesh_index >= static_cast<int>(model.meshes.size()))
+      reader.fail("node " + std::to_string(node_index) + " refers to mesh " + std::to_string(mesh_index) +
+                  " but the file has " + std::to_string(model.meshes.size()));
+    const tinygltf::Mesh& gm = model.meshes[static_cast<size_t>(mesh_index)];
+    const Eigen::Matrix3d L = world.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d normal_matrix = L.inverse().transpose();
+    const bool mirrored = L.determinant() < 0;
+    std::map<int, int> block_of_accessor;  // POSITION accessor -> block index for this node
+    for (size_t p = 0; p < gm.primitives.size(); ++p) {
+      const tinygltf::Primitive& prim = gm.primitives[p];
+      const std::string role = "mesh " + std::to_string(mesh_index) + " primitive " + std::to_string(p);
+      auto pos_it = prim.attributes.find("POSITION");
+      if (pos_it == prim.attributes.end()) continue;  // nothing to deform
+      const int pos_accessor = pos_it->second;
+      int block_index;
+      auto found = block_of_accessor.find(pos_accessor);
+      if (found == block_of_accessor.end()) {
+        std::vector<double> P = reader.read(pos_accessor, role + " POSITION", 3);
+        GltfSource::Block block;
+        block.node = node_index;
+        block.mesh = mesh_index;
+        block.position_accessor = pos_accessor;
+        block.first_vertex = static_cast<int>(V.size());
+        block.vertex_count = static_cast<int>(P.size() / 3);
+        block.world = world;
+        for (size_t i = 0; i < P.size(); i += 3) {
+          const Eigen::Vector4d h(P[i], P[i + 1], P[i + 2], 1.0);
+          V.push_back((world * h).head<3>());
+        }
+        N.resize(V.size(), Eigen::Vector3d::Zero());
+        UV.resize(V.size(), Eigen::Vector2d::Zero());
+        block_index = static_cast<int>(source.blocks.size());
+        source.blocks.push_back(block);
+        block_of_accessor[pos_accessor] = block_index;
+      } else {
+        block_index = found->second;
+      }
+      const GltfSource::Block& block = source.blocks[static_cast<size_t>(block_index)];
+      const size_t count = static_cast<size_t>(block.vertex_count);
+      auto attribute = [&](const char* name, int components) -> std::vector<double> {
+        auto it = prim.attributes.find(name);
+        if (it == prim.attributes.end()) return {};
+        std::vector<double> values = reader.read(it->second, role + " " + name, components);
+        if (values.size() != count * static_cast<size_t>(components))
+          reader.fail(role + " " + name + " has " + std::to_string(values.size() / components) +
+                      " elements but POSITION has " + std::to_string(count));
+        return values;
+      };
+      const std::vector<double> normals = attribute("NORMAL", 3);
+      for (size_t i = 0; i < normals.size() / 3; ++i) {
+        const Eigen::Vector3d n = normal_matrix * Eigen::Vector3d(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
+        N[block.first_vertex + i] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : n;
+      }
+      const std::vector<double> uvs = attribute("TEXCOORD_0", 2);
+      for (size_t i = 0; i < uvs.size() / 2; ++i) UV[block.first_vertex + i] = Eigen::Vector2d(uvs[2 * i], 1.0 - uvs[2 * i + 1]);
+      // Triangles of the primitive, in block-local indices.
+      std::vector<int> idx;
+      if (prim.indices >= 0) {
+        idx = reader.read_indices(prim.indices, role + " indices", count);
+      } else {
+        idx.resize(count);
+        for (size_t i = 0; i < count; ++i) idx[i] = static_cast<int>(i);
+      }
+      auto add_triangle = [&](int a, int b, int c) {
+        if (mirrored) std::swap(b, c);
+        mesh.F.push_back({block.first_vertex + a, block.first_vertex + b, block.first_vertex + c});
+        source.face_material.push_back(prim.material);
+      };
+      const size_t n = idx.size();
+      if (prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1) {
+        if (n % 3 != 0) reader.fail(role + " has " + std::to_string(n) + " triangle indices, not a multiple of 3");
+        for (size_t t = 0; t + 2 < n; t += 3) add_triangle(idx[t], idx[t + 1], idx[t + 2]);
+      } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        for (size_t t = 0; t + 2 < n; ++t) {
+          int a = idx[t], b = idx[t + 1], c = idx[t + 2];
+          if (a == b || b == c || a == c) continue;  // strips use degenerate triangles as joints
+          if (t % 2) std::swap(a, b);
+          add_triangle(a, b, c);
+        }
+      } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_FAN) {
+        for (size_t t = 1; t + 1 < n; ++t) add_triangle(idx[0], idx[t], idx[t + 1]);
+      } else if (prim.mode < 0 || prim.mode > 6) {
+        reader.fail(role + " has an invalid mode " + std::to_string(prim.mode));
+      }
+      // Points and lines: vertices only.
+    }
+  }
+};
+
+void check_supported(const tinygltf::Model& model, const std::string& path) {
+  for (const std::string& ext : model.extensionsRequired)
+    if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" || ext == "KHR_meshopt_compression")
+      throw Error(path, "uses " + ext + ", which cagewarp cannot decode (export the file uncompressed)");
+}
+
+}  // namespace
+
+Mesh parse_gltf(const std::string& bytes, const std::string& path, const std::string& base_dir) {
+  auto model = std::make_shared<tinygltf::Model>();
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(keep_encoded_image, nullptr);
+  std::string err, warn;
+  bool ok;
+  if (bytes.size() > 0xFFFFFFF0u) throw Error(path, "file is too large for glTF (over 4 GiB)");
+  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  if (binary) {
+    ok = loader.LoadBinaryFromMemory(model.get(), &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                     static_cast<unsigned int>(bytes.size()), base_dir);
+  } else {
+    if (bytes.empty()) throw Error(path, "file is empty");
+    ok = loader.LoadASCIIFromString(model.get(), &err, &warn, bytes.data(), static_cast<unsigned int>(bytes.size()),
+                                    base_dir);
+  }
+  if (!ok) {
+    // tinygltf's messages can span lines; keep the first one so the CLI prints a single line.
+    std::string first = err.substr(0, err.find('\n'));
+    while (!first.empty() && (first.back() == '\r' || first.back() == ' ')) first.pop_back();
+    throw Error(path, std::string("invalid ") + (binary ? "GLB" : "glTF") + " file: " +
+                          (first.empty() ? "parse failed" : first));
+  }
+  check_supported(*model, path);
+
+  AccessorReader reader(*model, path);
+  Mesh mesh;
+  mesh.path = path;
+  auto source = std::make_shared<GltfSource>();
+  Traversal walk{*model, reader, mesh, *source, {}, {}, {}, std::vector<bool>(model->nodes.size(), false)};
+  std::vector<int> roots;
+  if (model->defaultScene >= 0 && model->defaultScene < static_cast<int>(model->scenes.size())) {
+    roots = model->scenes[static_cast<size_t>(model->defaultScene)].nodes;
+  } else if (!model->scenes.empty()) {
+    roots = model->scenes[0].nodes;
+  } else {
+    std::vector<bool> is_child(model->nodes.size(), false);
+    for (const auto& node : model->nodes)
+      for (int c : node.children)
+        if (c >= 0 && c < static_cast<int>(is_child.size())) is_child[static_cast<size_t>(c)] = true;
+    for (size_t i = 0; i < model->nodes.size(); ++i)
+      if (!is_child[i]) roots.push_back(static_cast<int>(i));
+  }
+  for (int r : roots) walk.visit(r, Eigen::Matrix4d::Identity());
+  if (walk.V.empty()) throw Error(path, "mesh is empty: the scene has no mesh primitive with POSITION");
+
+  const Eigen::Index nv = static_cast<Eigen::Index>(walk.V.size());
+  mesh.V.resize(nv, 3);
+  for (Eigen::Index i = 0; i < nv; ++i) mesh.V.row(i) = walk.V[static_cast<size_t>(i)].transpose();
+  // UVs / normals exist when any primitive had them (others are zero): same indexing as F.
+  bool any_uv = false, any_n = false;
+  for (size_t p = 0; p < model->meshes.size(); ++p)
+    for (const auto& prim : model->meshes[p].primitives) {
+      any_uv |= prim.attributes.count("TEXCOORD_0") > 0;
+      any_n |= prim.attributes.count("NORMAL") > 0;
+    }
+  if (any_uv) {
+    mesh.UV.resize(nv, 2);
+    for (Eigen::Index i = 0; i < nv; ++i) mesh.UV.row(i) = walk.UV[static_cast<size_t>(i)].transpose();
+    mesh.FUV = mesh.F;
+  }
+  if (any_n) {
+    mesh.N.resize(nv, 3);
+    for (Eigen::Index i = 0; i < nv; ++i) mesh.N.row(i) = walk.N[static_cast<size_t>(i)].transpose();
+    mesh.FN = mesh.F;
+  }
+  source->model = model;
+  mesh.gltf = source;
+  return mesh;
+}
+
+Mesh read_gltf(const std::string& path) {
+  const std::string bytes = read_file_bytes(path);
+  std::string base_dir = std::filesystem::path(path).parent_path().string();
+  return parse_gltf(bytes, path, base_dir.empty() ? "." : base_dir);
+}
+
+int append_buffer_view(tinygltf::Model& model, const void* data, size_t size, int target) {
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  std::vector<unsigned char>& buf = model.buffers[0].data;
+  while (buf.size() % 4) buf.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buf.size();
+  view.byteLength = size;
+  view.target = target;
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  buf.insert(buf.end(), bytes, bytes + size);
+  model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size() - 1);
+}
+
+namespace {
+
+
+int append_accessor(tinygltf::Model& model, const std::vector<float>& values, int type, int components,
+                    int target, bool with_bounds) {
+  tinygltf::Accessor a;
+  a.bufferView = append_buffer_view(model, values.data(), values.size() * sizeof(float), target);
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.type = type;
+  a.count = values.size() / static_cast<size_t>(components);
+  if (with_bounds && a.count > 0) {
+    a.minValues.assign(static_cast<size_t>(components), std::numeric_limits<double>::infinity());
+    a.maxValues.assign(static_cast<size_t>(components), -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < a.count; ++i)
+      for (int c = 0; c < components; ++c) {
+        const double v = values[i * components + c];
+        a.minValues[c] = std::min(a.minValues[c], v);
+        a.maxValues[c] = std::max(a.maxValues[c], v);
+      }
+  }
+  model.accessors.push_back(a);
+  return static_cast<int>(model.accessors.size() - 1);
+}
+
+// Overwrites a plain FLOAT accessor's elements in place (respecting byteStride); false when the
+// accessor cannot be written in place (sparse, not float, no bufferView).
+bool overwrite_accessor(tinygltf::Model& model, int index, const std::vector<float>& values, int components,
+                        bool with_bounds) {
+  tinygltf::Accessor& a = model.accessors[static_cast<size_t>(index)];
+  if (a.sparse.isSparse || a.bufferView < 0 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT ||
+      component_count(a.type) != components || a.count * static_cast<size_t>(components) != values.size())
+    return false;
+  tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(a.bufferView)];
+  const size_t element = static_cast<size_t>(components) * 4;
+  const size_t stride = view.byteStride ? view.byteStride : element;
+  unsigned char* base = model.buffers[static_cast<size_t>(view.buffer)].data.data() + view.byteOffset + a.byteOffset;
+  for (size_t i = 0; i < a.count; ++i) std::memcpy(base + i * stride, values.data() + i * components, element);
+  if (with_bounds) {
+    a.minValues.assign(static_cast<size_t>(components), std::numeric_limits<double>::infinity());
+    a.maxValues.assign(static_cast<size_t>(components), -std::numeric_limits<double>::infinity());
+    for (size_t i = 0; i < a.count; ++i)
+      for (int c = 0; c < components; ++c) {
+        a.minValues[c] = std::min<double>(a.minValues[c], values[i * components + c]);
+        a.maxValues[c] = std::max<double>(a.maxValues[c], values[i * components + c]);
+      }
+  }
+  return true;
+}
+
+// Area-weighted vertex normals where vertices at the same position (glTF seams) share one normal.
+Eigen::MatrixXd welded_normals(const Eigen::MatrixXd& V, const Polygons& F, const Eigen::MatrixXd& fallback) {
+  const Eigen::MatrixXi T = triangulate(F);
+  std::map<std::array<double, 3>, int> group_of;
+  std::vector<int> group(static_cast<size_t>(V.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    auto [it, inserted] = group_of.emplace(std::array<double, 3>{V(i, 0), V(i, 1), V(i, 2)}, static_cast<int>(group_of.size()));
+    group[static_cast<size_t>(i)] = it->second;
+  }
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(group_of.size()), 3);
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    const Eigen::Vector3d a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();
+    for (int k = 0; k < 3; ++k) G.row(group[static_cast<size_t>(T(t, k))]) += n;
+  }
+  Eigen::MatrixXd N(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    Eigen::RowVector3d n = G.row(group[static_cast<size_t>(i)]);
+    if (n.norm() == 0 && fallback.rows() == V.rows()) n = fallback.row(i);
+    N.row(i) = n.norm() > 0 ? Eigen::RowVector3d(n.normalized()) : Eigen::RowVector3d(0, 0, 1);
+  }
+  return N;
+}
+
+// Puts every decoded-as-is image into a bufferView of buffer 0 so the output is self-contained.
+void embed_images(tinygltf::Model& model) {
+  for (auto& image : model.images) {
+    if (image.bufferView >= 0 || image.image.empty()) continue;
+    image.mimeType = sniff_mime(image.image, image.mimeType.empty() ? "image/png" : image.mimeType);
+    image.bufferView = append_buffer_view(model, image.image.data(), image.image.size(), 0);
+    model.bufferViews.back().target = 0;
+    image.uri.clear();
+  }
+}
+
+}  // namespace
+
+void copy_materials(const tinygltf::Model& source, tinygltf::Model& target) {
+  if (!target.materials.empty() || !target.textures.empty() || !target.samplers.empty() || !target.images.empty())
+    throw Error("copy_materials: the target model already has materials or textures");
+  target.materials = source.materials;
+  target.textures = source.textures;
+  target.samplers = source.samplers;
+  target.images = source.images;
+  for (size_t i = 0; i < target.images.size(); ++i) {
+    tinygltf::Image& image = target.images[i];
+    const tinygltf::Image& from = source.images[i];
+    if (image.image.empty() && from.bufferView >= 0 && from.bufferView < static_cast<int>(source.bufferViews.size())) {
+      const tinygltf::BufferView& view = source.bufferViews[static_cast<size_t>(from.bufferView)];
+      if (view.buffer >= 0 && view.buffer < static_cast<int>(source.buffers.size())) {
+        const auto& data = source.buffers[static_cast<size_t>(view.buffer)].data;
+        if (view.byteOffset + view.byteLength <= data.size())
+          image.image.assign(data.begin() + static_cast<long>(view.byteOffset),
+                             data.begin() + static_cast<long>(view.byteOffset + view.byteLength));
+      }
+    }
+    image.bufferView = -1;  // the source's views mean nothing in the target
+  }
+  embed_images(target);
+  for (const auto* list : {&source.extensionsUsed, &source.extensionsRequired}) {
+    auto& out = list == &source.extensionsUsed ? target.extensionsUsed : target.extensionsRequired;
+    for (const std::string& ext : *list)
+      if ((ext.rfind("KHR_materials_", 0) == 0 || ext.rfind("KHR_texture_", 0) == 0 || ext.rfind("EXT_texture_", 0) == 0) &&
+          std::find(out.begin(), out.end(), ext) == out.end())
+        out.push_back(ext);
+  }
+}
+
+namespace {
+
+void update_source_model(tinygltf::Model& model, const GltfSource& source, const Mesh& mesh,
+                         const GltfWriteOptions& options) {
+  int expected = 0;
+  for (const auto& b : source.blocks) expected = std::max(expected, b.first_vertex + b.vertex_count);
+  if (mesh.V.rows() != expected)
+    throw Error(mesh.path, "mesh has " + std::to_string(mesh.V.rows()) + " vertices but its glTF source has " +
+                               std::to_string(expected));
+  // Buffers become embedded (buffer 0 goes into the GLB BIN chunk, others into data URIs).
+  for (auto& buffer : model.buffers) buffer.uri.clear();
+
+  Eigen::MatrixXd world_normals;
+  if (options.recompute_normals) world_normals = welded_normals(mesh.V, mesh.F, mesh.N);
+
+  std::set<int> claimed_accessors;
+  std::set<int> claimed_meshes;
+  std::map<std::pair<int, int>, int> new_position;  // (node, old accessor) -> accessor to use
+  std::map<std::pair<int, int>, int> new_normal;
+  std::map<int, int> mesh_of_node;
+  for (const auto& block : source.blocks) {
+    tinygltf::Node& node = model.nodes[static_cast<size_t>(block.node)];
+    if (!mesh_of_node.count(block.node)) {
+      if (claimed_meshes.count(node.mesh)) {  // another node instances this mesh: give this node its own copy
+        model.meshes.push_back(model.meshes[static_cast<size_t>(node.mesh)]);
+        node.mesh = static_cast<int>(model.meshes.size() - 1);
+      }
+      claimed_meshes.insert(node.mesh);
+      mesh_of_node[block.node] = node.mesh;
+    }
+    const Eigen::Matrix4d inverse = block.world.inverse();
+    const Eigen::Matrix3d L = block.world.topLeftCorner<3, 3>();
+    if (!inverse.allFinite() || std::abs(L.determinant()) < 1e-300)
+      throw Error(mesh.path, "node " + std::to_string(block.node) + " has a singular transform; cannot export");
+    std::vector<float> local(static_cast<size_t>(block.vertex_count) * 3);
+    for (int i = 0; i < block.vertex_count; ++i) {
+      const Eigen::Vector4d h(mesh.V(block.first_vertex + i, 0), mesh.V(block.first_vertex + i, 1),
+                              mesh.V(block.first_vertex + i, 2), 1.0);
+      const Eigen::Vector4d p = inverse * h;
+      for (int c = 0; c < 3; ++c) local[static_cast<size_t>(3 * i + c)] = static_cast<float>(p[c]);
+    }
+    for (float x : local)
+      if (!std::isfinite(x)) throw Error(mesh.path, "deformed positions contain NaN or infinite values");
+    int pos = block.position_accessor;
+    if (claimed_accessors.count(pos) || !overwrite_accessor(model, pos, local, 3, true))
+      pos = append_accessor(model, local, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, true);
+    claimed_accessors.insert(block.position_accessor);
+    new_position[{block.node, block.position_accessor}] = pos;
+
+    std::vector<float> local_normals;
+    if (options.recompute_normals) {
+      local_normals.resize(local.size());
+      for (int i = 0; i < block.vertex_count; ++i) {
+        Eigen::Vector3d n = L.transpose() * world_normals.row(block.first_vertex + i).transpose();
+        n = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d(0, 0, 1);
+        for (int c = 0; c < 3; ++c) local_normals[static_cast<size_t>(3 * i + c)] = static_cast<float>(n[c]);
+      }
+    }
+    for (auto& prim : model.meshes[static_cast<size_t>(node.mesh)].primitives) {
+      auto it = prim.attributes.find("POSITION");
+      if (it == prim.attributes.end() || it->second != block.position_accessor) continue;
+      it->second = pos;
+      if (options.recompute_normals) {
+        // Source tangents no longer fit the moved surface; without TANGENT, viewers derive them
+        // (MikkTSpace, as the glTF spec asks), which is what the source's normal maps expect.
+        prim.attributes.erase("TANGENT");
+        for (auto& target : prim.targets) target.erase("TANGENT");
+      }
+      auto nit = prim.attributes.find("NORMAL");
+      if (!options.recompute_normals || nit == prim.attributes.end()) continue;
+      const std::pair<int, int> key{block.node, nit->second};
+      auto done = new_normal.find(key);
+      if (done == new_normal.end()) {
+        int nacc = nit->second;
+        if (claimed_accessors.count(nacc) || !overwrite_accessor(model, nacc, local_normals, 3, false))
+          nacc = append_accessor(model, local_normals, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, false);
+        claimed_accessors.insert(nit->second);
+        done = new_normal.emplace(key, nacc).first;
+      }
+      nit->second = done->second;
+    }
+  }
+  embed_images(model);
+}
+
+struct CornerKey {
+  int v, uv, n;
+  bool operator==(const CornerKey& o) const { return v == o.v && uv == o.uv && n == o.n; }
+};
+struct CornerHash {
+  size_t operator()(const CornerKey& k) const {
+    return (static_cast<size_t>(k.v) * 73856093u) ^ (static_cast<size_t>(k.uv) * 19349663u) ^
+           (static_cast<size_t>(k.n) * 83492791u);
+  }
+};
+
+tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
+  const bool has_uv = mesh.UV.rows() > 0 && mesh.FUV.size() == mesh.F.size();
+  const bool keep_normals = !options.recompute_normals && mesh.N.rows() > 0 && mesh.FN.size() == mesh.F.size();
+  const Eigen::MatrixXd smooth = keep_normals ? Eigen::MatrixXd() : vertex_normals(mesh.V, triangulate(mesh.F));
+
+  std::vector<float> positions, normals, uvs;
+  std::vector<uint32_t> indices;
+  std::unordered_map<CornerKey, uint32_t, CornerHash> vertex_of;
+  auto emit = [&](int v, int uv, int n) -> uint32_t {
+    const CornerKey key{v, has_uv ? uv : -1, keep_normals ? n : -1};
+    auto [it, inserted] = vertex_of.emplace(key, static_cast<uint32_t>(positions.size() / 3));
+    if (inserted) {
+      for (int c = 0; c < 3; ++c) positions.push_back(static_cast<float>(mesh.V(v, c)));
+      Eigen::Vector3d normal = keep_normals ? Eigen::Vector3d(mesh.N.row(n).transpose())
+                                            : Eigen::Vector3d(smooth.row(v).transpose());
+      normal = normal.norm() > 0 ? Eigen::Vector3d(normal.normalized()) : Eigen::Vector3d(0, 0, 1);
+      for (int c = 0; c < 3; ++c) normals.push_back(static_cast<float>(normal[c]));
+      if (has_uv) {
+        uvs.push_back(static_cast<float>(mesh.UV(uv, 0)));
+        uvs.push_back(static_cast<float>(1.0 - mesh.UV(uv, 1)));  // glTF's v axis points down
+      }
+    }
+    return it->second;
+  };
+  for (size_t f = 0; f < mesh.F.size(); ++f) {
+    const auto& face = mesh.F[f];
+    for (size_t k = 1; k + 1 < face.size(); ++k)
+      for (size_t corner : {size_t{0}, k, k + 1})
+        indices.push_back(emit(face[corner], has_uv ? mesh.FUV[f][corner] : -1, keep_normals ? mesh.FN[f][corner] : -1));
+  }
+  const bool points = mesh.F.empty();
+  if (points)
+    for (Eigen::Index v = 0; v < mesh.V.rows(); ++v) emit(static_cast<int>(v), -1, -1);
+
+  for (float x : positions)
+    if (!std::isfinite(x)) throw Error(mesh.path, "positions contain NaN or infinite values");
+
+  tinygltf::Model model;
+  model.asset.version = "2.0";
+  model.asset.generator = "cagewarp";
+  tinygltf::Primitive prim;
+  prim.mode = points ? TINYGLTF_MODE_POINTS : TINYGLTF_MODE_TRIANGLES;
+  prim.attributes["POSITION"] = append_accessor(model, positions, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, true);
+  if (!points) prim.attributes["NORMAL"] = append_accessor(model, normals, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, false);
+  if (has_uv && !points) prim.attributes["TEXCOORD_0"] = append_accessor(model, uvs, TINYGLTF_TYPE_VEC2, 2, kArrayBuffer, false);
+  if (!points) {
+    tinygltf::Accessor a;
+    a.bufferView = append_buffer_view(model, indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
+    a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    a.type = TINYGLTF_TYPE_SCALAR;
+    a.count = indices.size();
+    model.accessors.push_back(a);
+    prim.indices = static_cast<int>(model.accessors.size() - 1);
+
+    tinygltf::Material material;
+    material.name = "default";
+    material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
+    material.pbrMetallicRoughness.metallicFactor = 0.0;
+    material.pbrMetallicRoughness.roughnessFactor = 0.6;
+    model.materials.push_back(material);
+    prim.material = 0;
+  }
+  tinygltf::Mesh gm;
+  gm.name = "mesh";
+  gm.primitives.push_back(prim);
+  model.meshes.push_back(gm);
+  tinygltf::Node node;
+  node.mesh = 0;
+  node.name = "mesh";
+  model.nodes.push_back(node);
+  tinygltf::Scene scene;
+  scene.nodes.push_back(0);
+  model.scenes.push_back(scene);
+  model.defaultScene = 0;
+  return model;
+}
+
+}  // namespace
+
+std::string format_gltf(const Mesh& mesh, bool binary, const GltfWriteOptions& options) {
+  if (mesh.V.rows() == 0) throw Error(mesh.path, "mesh is empty: nothing to export");
+  tinygltf::Model model;
+  if (mesh.gltf && mesh.gltf->model) {
+    model = *mesh.gltf->model;
+    update_source_model(model, *mesh.gltf, mesh, options);
+  } else {
+    model = fresh_model(mesh, options);
+  }
+  if (!model.buffers.empty())
+    while (model.buffers[0].data.size() % 4) model.buffers[0].data.push_back(0);
+  tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(never_write_image, nullptr);
+  std::ostringstream out;
+  if (!writer.WriteGltfSceneToStream(&model, out, !binary, binary))
+    throw Error(mesh.path, "glTF serialisation failed");
+  return out.str();
+}
+
+void write_gltf(const std::string& path, const Mesh& mesh, const GltfWriteOptions& options) {
+  const std::string ext = lower_extension(path);
+  if (ext != "gltf" && ext != "glb") throw Error(path, "not a .gltf or .glb file name");
+  write_file_atomic(path, format_gltf(mesh, ext == "glb", options));
+}
+
+}  // namespace cw

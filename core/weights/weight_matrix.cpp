@@ -1,0 +1,373 @@
+#include "core/weights/weight_matrix.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <thread>
+
+#include "core/base/error.h"
+#include "core/weights/huge_pages.h"
+
+// SIMD helpers pass 32-byte vectors between always-inlined functions (see mean_value_coordinates.cpp).
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace cw {
+namespace {
+
+int hardware_threads() {
+  const unsigned hw = std::thread::hardware_concurrency();
+  return hw ? static_cast<int>(hw) : 1;
+}
+
+// Runs fn(begin, end) over [0, n) split evenly over `max_threads` threads (0 = the hardware threads)
+// when the work is big enough to amortise starting them (a thread start costs ~20 us; 1e5
+// multiply-adds cost about as much).
+template <class Fn>
+void split_rows(Eigen::Index n, double work, Fn&& fn, int max_threads = 0) {
+  int threads = work > 2e5 ? (max_threads > 0 ? max_threads : hardware_threads()) : 1;
+  threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
+  if (threads <= 1) {
+    fn(Eigen::Index(0), n);
+    return;
+  }
+  // Block boundaries on multiples of 64 rows keep each thread's output cache lines its own.
+  const Eigen::Index per = ((n + threads - 1) / threads + 63) / 64 * 64;
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) {
+    const Eigen::Index b = std::min(n, t * per), e = std::min(n, (t + 1) * per);
+    if (b < e) pool.emplace_back([&fn, b, e] { fn(b, e); });
+  }
+  fn(Eigen::Index(0), std::min(n, per));
+  for (auto& th : pool) th.join();
+}
+
+template <int L>
+struct FloatLanes {
+  typedef float F __attribute__((vector_size(4 * L)));
+};
+
+// out rows [b, e) (+= offset) of W (column-major float, leading dimension ld) times C given as three
+// float columns. Rows go in blocks whose three accumulators stay in L1; four columns of W are consumed
+// per pass over a block so each accumulator load/store is shared by 12 multiply-adds.
+template <int L>
+__attribute__((always_inline)) inline void dense_apply_float(const float* W, Eigen::Index ld, Eigen::Index cols,
+                                                             const float* Cx, const float* Cy, const float* Cz,
+                                                             Eigen::Index b, Eigen::Index e, double* out,
+                                                             const double* row_sums, const double c0[3]) {
+  typedef typename FloatLanes<L>::F F;
+  constexpr int kBlock = 256;
+  alignas(64) float acc[3][kBlock];
+  for (Eigen::Index b0 = b; b0 < e; b0 += kBlock) {
+    const Eigen::Index len = std::min<Eigen::Index>(kBlock, e - b0);
+    const Eigen::Index nvec = len / L;
+    std::memset(acc, 0, sizeof acc);
+    Eigen::Index j = 0;
+    for (; j + 4 <= cols; j += 4) {
+      const float* w0 = W + j * ld + b0;
+      const float* w1 = w0 + ld;
+      const float* w2 = w1 + ld;
+      const float* w3 = w2 + ld;
+      for (Eigen::Index v = 0; v < nvec; ++v) {
+        F a0, a1, a2, x0, x1, x2, x3;
+        std::memcpy(&a0, &acc[0][v * L], sizeof(F));
+        std::memcpy(&a1, &acc[1][v * L], sizeof(F));
+        std::memcpy(&a2, &acc[2][v * L], sizeof(F));
+        std::memcpy(&x0, w0 + v * L, sizeof(F));
+        std::memcpy(&x1, w1 + v * L, sizeof(F));
+        std::memcpy(&x2, w2 + v * L, sizeof(F));
+        std::memcpy(&x3, w3 + v * L, sizeof(F));
+        a0 += x0 * Cx[j] + x1 * Cx[j + 1] + x2 * Cx[j + 2] + x3 * Cx[j + 3];
+        a1 += x0 * Cy[j] + x1 * Cy[j + 1] + x2 * Cy[j + 2] + x3 * Cy[j + 3];
+        a2 += x0 * Cz[j] + x1 * Cz[j + 1] + x2 * Cz[j + 2] + x3 * Cz[j + 3];
+        std::memcpy(&acc[0][v * L], &a0, sizeof(F));
+        std::memcpy(&acc[1][v * L], &a1, sizeof(F));
+        std::memcpy(&acc[2][v * L], &a2, sizeof(F));
+      }
+      for (Eigen::Index r = nvec * L; r < len; ++r) {
+        const float x0 = w0[r], x1 = w1[r], x2 = w2[r], x3 = w3[r];
+        acc[0][r] += x0 * Cx[j] + x1 * Cx[j + 1] + x2 * Cx[j + 2] + x3 * Cx[j + 3];
+        acc[1][r] += x0 * Cy[j] + x1 * Cy[j + 1] + x2 * Cy[j + 2] + x3 * Cy[j + 3];
+        acc[2][r] += x0 * Cz[j] + x1 * Cz[j + 1] + x2 * Cz[j + 2] + x3 * Cz[j + 3];
+      }
+    }
+    for (; j < cols; ++j) {
+      const float* w0 = W + j * ld + b0;
+      for (Eigen::Index r = 0; r < len; ++r) {
+        acc[0][r] += w0[r] * Cx[j];
+        acc[1][r] += w0[r] * Cy[j];
+        acc[2][r] += w0[r] * Cz[j];
+      }
+    }
+    const Eigen::Index rows = ld;
+    for (int c = 0; c < 3; ++c)
+      for (Eigen::Index r = 0; r < len; ++r)
+        out[c * rows + b0 + r] = static_cast<double>(acc[c][r]) + row_sums[b0 + r] * c0[c];
+  }
+}
+
+void dense_apply_float_sse(const float* W, Eigen::Index ld, Eigen::Index cols, const float* Cx, const float* Cy,
+                           const float* Cz, Eigen::Index b, Eigen::Index e, double* out, const double* row_sums,
+                           const double c0[3]) {
+  dense_apply_float<4>(W, ld, cols, Cx, Cy, Cz, b, e, out, row_sums, c0);
+}
+__attribute__((target("avx2,fma"))) void dense_apply_float_avx2(const float* W, Eigen::Index ld, Eigen::Index cols,
+                                                                const float* Cx, const float* Cy, const float* Cz,
+                                                                Eigen::Index b, Eigen::Index e, double* out,
+                                                                const double* row_sums, const double c0[3]) {
+  dense_apply_float<8>(W, ld, cols, Cx, Cy, Cz, b, e, out, row_sums, c0);
+}
+
+std::atomic<bool> g_baseline_only{false};
+
+// Rows per block of the float copy and row sums: the block's doubles (~1 MiB at most) are still in
+// L2 when the row sums read them again. Multiples of 64 rows keep block starts aligned.
+Eigen::Index copy_block_rows(Eigen::Index cols) {
+  const Eigen::Index fit = (Eigen::Index(1) << 20) / (8 * std::max<Eigen::Index>(cols, 1)) / 64 * 64;
+  return std::clamp<Eigen::Index>(fit, 64, 512);
+}
+
+void check_controls(const WeightMatrix& W, const Eigen::MatrixXd& C) {
+  if (C.rows() != W.cols())
+    throw Error("control matrix has " + std::to_string(C.rows()) + " rows but the weight matrix has " +
+                std::to_string(W.cols()) + " columns");
+}
+
+}  // namespace
+
+bool simd_avx2_enabled() {
+  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return has && !g_baseline_only.load(std::memory_order_relaxed);
+}
+void set_simd_baseline_only(bool baseline_only) { g_baseline_only = baseline_only; }
+
+void WeightMatrix::allocate_dense_copies() {
+  // Uninitialised: the threads of copy_dense_rows do the first touch, on huge pages where possible
+  // (a 100k x 129 float copy is ~13k page faults in 4 KiB pages).
+  Df_.resize(D_.size());
+  advise_huge_pages(Df_.data(), static_cast<std::size_t>(Df_.size()) * sizeof(float));
+  row_sums_.resize(D_.rows());
+}
+
+void WeightMatrix::copy_dense_rows(Eigen::Index b, Eigen::Index e) {
+  const Eigen::Index rows = D_.rows(), cols = D_.cols(), block = copy_block_rows(cols);
+  for (Eigen::Index b0 = b; b0 < e; b0 += block) {
+    const Eigen::Index len = std::min(block, e - b0);
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      const double* src = D_.data() + j * rows + b0;
+      float* dst = Df_.data() + j * rows + b0;
+      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(src[i]);
+    }
+    row_sums_.segment(b0, len) = D_.middleRows(b0, len).rowwise().sum();
+  }
+}
+
+WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.D_ = std::move(W);
+  // Float copy and row sums over row blocks in parallel, one read of W: for a 100k x 129 matrix this
+  // pass is as costly as many binds themselves, mostly first-touch page faults on the float copy.
+  m.allocate_dense_copies();
+  split_rows(m.D_.rows(), static_cast<double>(m.D_.size()),
+             [&m](Eigen::Index b, Eigen::Index e) { m.copy_dense_rows(b, e); });
+  return m;
+}
+
+WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols, const DenseRowFill& fill,
+                                           int threads) {
+  if (rows < 0 || cols < 0)
+    throw Error("weight matrix: negative size " + std::to_string(rows) + " x " + std::to_string(cols));
+  if (!fill) throw Error("weight matrix: no fill function for the dense rows");
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.D_.resize(rows, cols);  // uninitialised; fill does the first touch
+  advise_huge_pages(m.D_.data(), static_cast<std::size_t>(m.D_.size()) * sizeof(double));
+  m.allocate_dense_copies();
+  const Eigen::Index block = copy_block_rows(cols);
+  split_rows(
+      rows, static_cast<double>(m.D_.size()),
+      [&m, &fill, block](Eigen::Index b, Eigen::Index e) {
+        for (Eigen::Index b0 = b; b0 < e; b0 += block) {
+          const Eigen::Index e0 = std::min(e, b0 + block);
+          fill(b0, e0, m.D_.data());
+          m.copy_dense_rows(b0, e0);
+        }
+      },
+      threads);
+  return m;
+}
+
+WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
+  WeightMatrix m;
+  m.sparse_ = true;
+  m.S_ = std::move(W);
+  m.S_.makeCompressed();
+  return m;
+}
+
+Eigen::MatrixXd WeightMatrix::to_dense() const { return sparse_ ? Eigen::MatrixXd(S_) : D_; }
+
+WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_cols) const {
+  if (K <= 0) throw Error("top-K: K must be at least 1 (got " + std::to_string(K) + ")");
+  if (K >= cols()) return *this;
+  const Eigen::Index n = rows(), nc = cols();
+  const Eigen::Index affine = affine_cols < 0 ? nc : std::min(affine_cols, nc);
+  // Rows are independent: each fills its K slots, in parallel; the matrix is assembled after.
+  std::vector<int> kept_cols(static_cast<size_t>(n) * K);
+  std::vector<double> kept_values(static_cast<size_t>(n) * K);
+  std::vector<int> kept_count(static_cast<size_t>(n));
+  struct Entry {
+    double magnitude, value;
+    Eigen::Index col;
+  };
+  // The K largest magnitudes, ties broken by column: a strict order, so the kept set is unique.
+  const auto larger = [](const Entry& a, const Entry& b) {
+    return a.magnitude != b.magnitude ? a.magnitude > b.magnitude : a.col < b.col;
+  };
+  split_rows(n, static_cast<double>(n) * static_cast<double>(nc), [&](Eigen::Index begin, Eigen::Index end) {
+    // The kept entries as a heap whose front is the weakest of them. Columns arrive in increasing
+    // order, so once K are kept an entry no larger in magnitude than the weakest loses the tie too:
+    // one comparison per weight.
+    std::vector<Entry> heap;
+    heap.reserve(static_cast<size_t>(K) + 1);
+    double weakest = 0;
+    const auto offer = [&](double magnitude, double value, Eigen::Index col) {
+      if (heap.size() == static_cast<size_t>(K)) {
+        if (magnitude <= weakest) return;
+        std::pop_heap(heap.begin(), heap.end(), larger);
+        heap.back() = {magnitude, value, col};
+      } else {
+        heap.push_back({magnitude, value, col});
+      }
+      std::push_heap(heap.begin(), heap.end(), larger);
+      weakest = heap.front().magnitude;
+    };
+    // Dense W is column-major: rows are read from row-major copies of 64-row blocks (a row read in
+    // place touches one cache line per weight).
+    constexpr Eigen::Index kBlock = 64;
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      heap.clear();
+      double affine_sum = 0;
+      if (sparse_) {
+        for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it) {
+          offer(std::abs(it.value()), it.value(), it.col());
+          if (it.col() < affine) affine_sum += it.value();
+        }
+      } else {
+        if ((i - begin) % kBlock == 0) block = D_.middleRows(i, std::min(kBlock, end - i));
+        const double* row = block.data() + ((i - begin) % kBlock) * nc;
+        for (Eigen::Index j = 0; j < nc; ++j) {
+          if (row[j] == 0.0) continue;
+          offer(std::abs(row[j]), row[j], j);
+          if (j < affine) affine_sum += row[j];
+        }
+      }
+      double kept_affine = 0;
+      for (const Entry& e : heap)
+        if (e.col < affine) kept_affine += e.value;
+      // Rescale the kept affine weights so the row keeps its sum (partition of unity). When the kept
+      // weights sum to ~0 the scale would explode; leave that row unscaled.
+      double scale = 1.0;
+      if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
+        scale = affine_sum / kept_affine;
+      const size_t slot = static_cast<size_t>(i) * K;
+      for (size_t k = 0; k < heap.size(); ++k) {
+        kept_cols[slot + k] = static_cast<int>(heap[k].col);
+        kept_values[slot + k] = heap[k].col < affine ? heap[k].value * scale : heap[k].value;
+      }
+      kept_count[static_cast<size_t>(i)] = static_cast<int>(heap.size());
+    }
+  });
+  std::vector<Eigen::Triplet<double>> kept;
+  kept.reserve(static_cast<size_t>(n) * K);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < kept_count[static_cast<size_t>(i)]; ++k) {
+      const size_t slot = static_cast<size_t>(i) * K + static_cast<size_t>(k);
+      kept.emplace_back(static_cast<int>(i), kept_cols[slot], kept_values[slot]);
+    }
+  SparseRowMatrix S(n, nc);
+  S.setFromTriplets(kept.begin(), kept.end());
+  return from_sparse(std::move(S));
+}
+
+void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
+  check_controls(*this, C);
+  const Eigen::Index n = rows(), k = C.cols();
+  out.resize(n, k);
+  if (n == 0) return;
+  if (sparse_) {
+    split_rows(n, static_cast<double>(S_.nonZeros()) * static_cast<double>(k), [&](Eigen::Index b, Eigen::Index e) {
+      for (Eigen::Index i = b; i < e; ++i) {
+        for (Eigen::Index c = 0; c < k; ++c) out(i, c) = 0.0;
+        for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it)
+          for (Eigen::Index c = 0; c < k; ++c) out(i, c) += it.value() * C(it.col(), c);
+      }
+    });
+    return;
+  }
+  if (k != 3 || cols() == 0) {
+    split_rows(n, static_cast<double>(D_.size()) * static_cast<double>(k),
+               [&](Eigen::Index b, Eigen::Index e) { out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C; });
+    return;
+  }
+  // Centroid shift: W C = (W 1) c0 + W (C - c0); the float part only carries offsets from c0.
+  const Eigen::RowVector3d centroid = C.colwise().mean();
+  const double c0[3] = {centroid(0), centroid(1), centroid(2)};
+  const Eigen::Index nc = cols();
+  std::vector<float> Cs(static_cast<size_t>(3 * nc));
+  for (Eigen::Index j = 0; j < nc; ++j)
+    for (int c = 0; c < 3; ++c) Cs[c * nc + j] = static_cast<float>(C(j, c) - c0[c]);
+  const bool avx2 = simd_avx2_enabled();
+  double* dst = out.data();
+  split_rows(n, static_cast<double>(D_.size()) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
+    if (avx2)
+      dense_apply_float_avx2(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
+    else
+      dense_apply_float_sse(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
+  });
+}
+
+Eigen::MatrixXd WeightMatrix::apply(const Eigen::MatrixXd& C) const {
+  Eigen::MatrixXd out;
+  apply(C, out);
+  return out;
+}
+
+Eigen::MatrixXd WeightMatrix::apply_exact(const Eigen::MatrixXd& C) const {
+  check_controls(*this, C);
+  Eigen::MatrixXd out(rows(), C.cols());
+  if (sparse_)
+    out.noalias() = S_ * C;
+  else
+    out.noalias() = D_ * C;
+  return out;
+}
+
+std::size_t WeightMatrix::memory_bytes() const {
+  if (sparse_) {
+    using Index = SparseRowMatrix::StorageIndex;
+    return static_cast<std::size_t>(S_.nonZeros()) * (sizeof(double) + sizeof(Index)) +
+           static_cast<std::size_t>(S_.outerSize() + 1) * sizeof(Index);
+  }
+  return static_cast<std::size_t>(D_.size()) * sizeof(double) + Df_.size() * sizeof(float) +
+         static_cast<std::size_t>(row_sums_.size()) * sizeof(double);
+}
+
+TopKError topk_error(const WeightMatrix& dense, const WeightMatrix& topk, const Eigen::MatrixXd& C) {
+  if (dense.rows() != topk.rows() || dense.cols() != topk.cols())
+    throw Error("top-K error: the two weight matrices have different shapes");
+  TopKError err;
+  if (dense.rows() == 0) return err;
+  const Eigen::MatrixXd A = dense.apply_exact(C), B = topk.apply_exact(C);
+  const double diag = (A.colwise().maxCoeff() - A.colwise().minCoeff()).norm();
+  const Eigen::VectorXd dist = (B - A).rowwise().norm();
+  const double scale = diag > 0 ? diag : 1.0;
+  err.max_relative = dist.maxCoeff() / scale;
+  err.rms_relative = std::sqrt(dist.squaredNorm() / static_cast<double>(dist.size())) / scale;
+  return err;
+}
+
+}  // namespace cw
