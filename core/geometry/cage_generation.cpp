@@ -428,7 +428,7 @@ Mesh generate_cage(const Mesh& mesh, const CageGenerationOptions& opt, CageGener
   if (!simplified.reached)
     throw Error(path, "no valid cage with at most " + std::to_string(opt.max_triangles) +
                           " triangles was found; the smallest has " + std::to_string(simplified.faces) +
-                          " (use --faces " + std::to_string(simplified.faces) + " or a larger --offset)");
+                          ": allow at least that many triangles, or a larger offset");
 
   Mesh cage;
   cage.V = CV;
