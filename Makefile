@@ -1,24 +1,25 @@
 # Thin wrapper over the CMake presets. `make run` and `make test` each install what is missing first.
+# Every stage prints how long it took; compiler results are cached (ccache) under build/ccache.
 JOBS ?= $(shell nproc)
+export CCACHE_DIR ?= $(CURDIR)/build/ccache
+TIMED = @start=$$(date +%s); $(1); status=$$?; echo "[make] $(2): $$(( $$(date +%s) - start )) s"; exit $$status
 .PHONY: run test test-release test-asan build deps bench clean
 
 deps:
-	./.ci/install-deps.sh
+	$(call TIMED,./.ci/install-deps.sh,packages)
 
 build: deps
-	cmake --preset release >/dev/null
-	cmake --build --preset release -j $(JOBS)
+	$(call TIMED,cmake --preset release >/dev/null && cmake --build --preset release -j $(JOBS),release build)
 
 run: build
 	./build/release/cagewarp
 
 test-release: build
-	ctest --preset release -j $(JOBS)
+	$(call TIMED,ctest --preset release -j $(JOBS),release tests)
 
 test-asan: deps
-	cmake --preset asan >/dev/null
-	cmake --build --preset asan -j $(JOBS)
-	ctest --preset asan -j $(JOBS)
+	$(call TIMED,cmake --preset asan >/dev/null && cmake --build --preset asan -j $(JOBS),sanitizer build)
+	$(call TIMED,ctest --preset asan -j $(JOBS),sanitizer tests)
 
 test: test-release test-asan
 

@@ -19,6 +19,7 @@
 #include "core/geometry/cage_validation.h"
 #include "core/deformers/deformer_stack.h"
 #include "core/base/error.h"
+#include "core/io/gltf_io.h"
 #include "core/io/mesh_io.h"
 #include "core/base/resources.h"
 
@@ -33,7 +34,8 @@ const char* const kUsage =
     "Deforms MESH by the motion of a cage from CAGE (rest) to POSED_CAGE, or by a deformer stack,\n"
     "and writes the result to OUT. MESH, CAGE and POSED_CAGE are .obj, .gltf or .glb files; the format\n"
     "of OUT follows its extension (.obj, .gltf with embedded buffers, or .glb). A glTF MESH written to\n"
-    "glTF keeps its materials, textures and node hierarchy.\n"
+    "glTF keeps its materials, textures and node hierarchy; a skinned glTF MESH is deformed in its bind pose\n"
+    "and keeps its skin and animations. An OBJ MESH's MTL materials (mtllib/usemtl) go into glTF output.\n"
     "\n"
     "  --cage CAGE        closed, consistently oriented rest cage (an inward cage is flipped, with a warning)\n"
     "  --pose POSED_CAGE  posed cage: vertex positions by index, same vertex count as CAGE; its faces are\n"
@@ -47,6 +49,8 @@ const char* const kUsage =
     "  --grid N           harmonic coordinates: grid cells along the longest cage axis (default 64)\n"
     "  --cache DIR        harmonic coordinates: cache solved grids in DIR\n"
     "  --keep-normals     keep the input normals instead of recomputing them from the deformed mesh\n"
+    "  --move-joints      skinned glTF MESH, cage deformation, glTF OUT: move each joint's bind position with\n"
+    "                     the cage too (inverse bind matrices and joint rest transforms recomputed)\n"
     "  --quiet            no progress, warnings or summary on stderr (errors are still printed)\n"
     "  -h, --help         show this help\n"
     "\n"
@@ -56,7 +60,7 @@ struct DeformArgs {
   std::string mesh, cage, pose, stack, output, coords = "mvc", cache;
   int topk = 0, threads = 0, grid = 64;
   bool coords_given = false, topk_given = false, grid_given = false, cache_given = false;
-  bool keep_normals = false, quiet = false, help = false;
+  bool keep_normals = false, quiet = false, help = false, move_joints = false;
 };
 
 DeformArgs parse_args(int argc, char** argv) {
@@ -89,6 +93,7 @@ DeformArgs parse_args(int argc, char** argv) {
     else if (arg == "--grid") { a.grid = parse_int(arg, take(), 2); a.grid_given = true; }
     else if (arg == "--cache") { a.cache = take(); a.cache_given = true; }
     else if (arg == "--keep-normals") a.keep_normals = true;
+    else if (arg == "--move-joints") a.move_joints = true;
     else if (arg == "--quiet" || arg == "-q") a.quiet = true;
     else if (arg.size() > 1 && arg[0] == '-') throw Error(arg, "unknown option (see cagewarp deform --help)");
     else if (a.mesh.empty()) a.mesh = arg;
@@ -101,6 +106,7 @@ DeformArgs parse_args(int argc, char** argv) {
     if (!a.cage.empty() || !a.pose.empty()) throw Error("--stack cannot be combined with --cage/--pose");
     if (a.coords_given || a.topk_given || a.grid_given || a.cache_given)
       throw Error("--coords, --topk, --grid and --cache apply to cage deformation, not to --stack");
+    if (a.move_joints) throw Error("--move-joints applies to cage deformation (--cage/--pose), not to --stack");
   } else {
     if (a.cage.empty()) throw Error("missing --cage CAGE (or --stack STACK.json)");
     if (a.pose.empty()) throw Error("missing --pose POSED_CAGE");
@@ -148,6 +154,26 @@ void check_finite(const Eigen::MatrixXd& V, const std::string& what) {
     throw Error(what + " produced NaN or infinite positions (mesh vertices exactly on the cage surface?)");
 }
 
+// --topk K: the K largest weights per row, renormalised (Green coordinates: of the vertex columns).
+void keep_top_k(const DeformArgs& a, CoordMethod method, const Mesh& cage, CageBinding& binding) {
+  if (a.topk > 0)
+    binding.W = binding.W.top_k(a.topk, true, method == CoordMethod::Green ? cage.V.rows() : Eigen::Index(-1));
+}
+
+// --move-joints: the skin's bind-pose joint positions bound to the same cage with the same method and
+// options (and top-k) as the mesh, deformed by the same pose, written back into the skin.
+void move_joints(const DeformArgs& a, const Mesh& cage, const Mesh& pose, CoordMethod method, const BindOptions& options,
+                 Mesh& out) {
+  CageBinding joints = bind_cage(skin_joint_positions(out), cage, method, options);
+  keep_top_k(a, method, cage, joints);
+  const Eigen::MatrixXd moved = joints.W.apply_exact(joints.controls(pose.V));
+  check_finite(moved, coord_method_name(method) + " deformation of the joints");
+  if (!a.quiet && joints.outside_count > 0)
+    std::fprintf(stderr, "cagewarp: warning: %s: %d joints lie outside the cage %s\n", a.mesh.c_str(),
+                 joints.outside_count, a.cage.c_str());
+  move_skin_joints(out, moved);
+}
+
 int deform(const DeformArgs& a) {
   using clock = std::chrono::steady_clock;
   check_output_path(a.output);  // unknown extension or missing folder: fail before any work
@@ -159,7 +185,13 @@ int deform(const DeformArgs& a) {
     method = parse_coord_method(a.coords);
   }
 
+  if (a.move_joints && lower_extension(a.output) == "obj")
+    throw Error(a.output, "--move-joints needs a .gltf or .glb output (OBJ has no skin)");
   Mesh mesh = load_mesh(a.mesh);
+  if (a.move_joints && skin_joint_positions(mesh).rows() == 0)
+    throw Error(a.mesh, "--move-joints: the mesh has no skinned primitive (no joints to move)");
+  if (!a.quiet && mesh.gltf)
+    for (const auto& w : mesh.gltf->warnings) std::fprintf(stderr, "cagewarp: warning: %s\n", w.c_str());
   Mesh out = mesh;
   std::string summary;
   if (!a.stack.empty()) {
@@ -183,7 +215,8 @@ int deform(const DeformArgs& a) {
                                                 (method == CoordMethod::Barycentric && cage.F[0].size() == 3));
     const Eigen::Index cage_vertices = cage.V.rows();
     // glTF splits vertices at seams; weld them so the cage is closed (the pose is mapped the same way).
-    const std::vector<int> kept = cage.gltf ? weld_coincident_vertices(cage) : std::vector<int>{};
+    const bool cage_from_gltf = cage.gltf && !cage.gltf->blocks.empty();  // not an OBJ's materials
+    const std::vector<int> kept = cage_from_gltf ? weld_coincident_vertices(cage) : std::vector<int>{};
     const CageReport report = cage_2d ? CageReport{} : validate_cage(cage);
     Mesh pose = load_mesh(a.pose);
     if (pose.V.rows() != cage_vertices)
@@ -205,8 +238,7 @@ int deform(const DeformArgs& a) {
     const auto t0 = clock::now();
     CageBinding binding = bind_cage(mesh.V, cage, method, options, [&](double f) { return progress(f); });
     progress.finish();
-    if (a.topk > 0)
-      binding.W = binding.W.top_k(a.topk, true, method == CoordMethod::Green ? cage.V.rows() : Eigen::Index(-1));
+    keep_top_k(a, method, cage, binding);
     const double bind_s = BindProgress::seconds_since(t0);
     const auto t1 = clock::now();
     out.V = binding.W.apply_exact(binding.controls(pose.V));  // batch output: full double precision
@@ -218,6 +250,7 @@ int deform(const DeformArgs& a) {
     if (!a.quiet && binding.outside_count > 0)
       std::fprintf(stderr, "cagewarp: warning: %s: %d mesh vertices lie outside the cage %s\n", a.mesh.c_str(),
                    binding.outside_count, a.cage.c_str());
+    if (a.move_joints) move_joints(a, cage, pose, method, options, out);
     char line[512];
     std::snprintf(line, sizeof line,
                   "%d mesh vertices, cage %d vertices / %d faces, %d vertices outside the cage; %s%s bind %.3f s, "

@@ -3,7 +3,9 @@
 //   morph export: per frame, rest mesh -> [skeleton LBS] -> [cage pose W*C(t) | lattice W*C(t)]
 //                 -> [object path T(t)] -> [global deformers with keyed parameters] -> [moving lattice tool],
 //                 written as one morph target per frame driven by a weights animation;
-//   skin export:  a skeleton-only animation is written as a glTF skin with joint rotation channels.
+//   skin export:  a skeleton-only animation is written as a glTF skin with joint rotation channels;
+//                 a cage-pose animation with "export": "skin" as one translation-only joint per cage
+//                 vertex with fitted weights (core/animation/cage_skin), its deviation from W*C(t) reported.
 // Every problem is one cw::Error naming the scene file and the JSON location; the output is written
 // atomically after everything has been computed.
 #include <cmath>
@@ -15,6 +17,7 @@
 
 #include "app/commands.h"
 #include "core/base/error.h"
+#include "core/animation/cage_skin.h"
 #include "core/animation/gltf_animation_export.h"
 #include "core/base/resources.h"
 #include "core/scene/scene.h"
@@ -30,7 +33,10 @@ const char* const kUsage =
     "Samples the \"animation\" section of SCENE.json (cage pose keys, keyed deformer parameters, a\n"
     "moving lattice tool, an object path, skeleton pose keys; see README's 'Animation') and writes\n"
     "an animated glTF: morph targets per frame with a weights animation, or, for a skeleton-only\n"
-    "animation, a skin with joint rotation channels. OUT is .glb (binary) or .gltf (embedded buffer).\n"
+    "animation, a skin with joint rotation channels, or, for a cage-pose animation with\n"
+    "\"export\": \"skin\", one translation-only joint per cage vertex with 4 or 8 fitted weights per\n"
+    "vertex (\"influences\"); the summary then gives the deviation from the exact deformation.\n"
+    "OUT is .glb (binary) or .gltf (embedded buffer).\n"
     "\n"
     "  -o, --output OUT  output file; an existing file is replaced only on success\n"
     "  --fps N           frames per second (overrides animation.fps; default 24)\n"
@@ -72,6 +78,31 @@ Args parse_args(int argc, char** argv) {
   return a;
 }
 
+// A cage-pose animation as a skin: one joint per cage vertex, fitted weights, deviation reported.
+void export_cage_skin(const Args& args, Scene& scene, SceneAnimation& anim, const std::vector<double>& times,
+                      int first, int last) {
+  const Eigen::Index joints = scene.cage->V.rows();
+  if (joints > kMaxCageSkinJoints)
+    throw Error(args.scene, "animation.export \"skin\": the cage has " + std::to_string(joints) +
+                                " vertices, more than the 65,535 joints a glTF skin can index");
+  anim.bind(scene);  // binds once; controls per frame
+  std::vector<Eigen::MatrixXd> cages, frames;
+  for (double t : times) {
+    cages.push_back(anim.cage_at(t));
+    frames.push_back(anim.positions_at(t));
+  }
+  CageSkin skin = make_cage_skin(scene.mesh->V, *scene.binding, times, cages, frames,
+                                 anim.influences > 0 ? anim.influences : 4, args.output);
+  skin.animation.step = args.step;
+  const std::string bytes =
+      format_cage_skin_animation(*scene.mesh, skin.animation, lower_extension(args.output) == "glb", args.output);
+  write_file_atomic(args.output, bytes);
+  if (!args.quiet)
+    std::fprintf(stderr, "export-anim: %zu frames (%d:%d at %g fps), %d vertices, %s -> %s\n", times.size(), first,
+                 last, anim.timeline.fps(), scene.mesh->num_vertices(),
+                 describe_cage_skin(skin.report, bytes.size()).c_str(), args.output.c_str());
+}
+
 }  // namespace
 
 int run_export_anim(int argc, char** argv) {
@@ -96,8 +127,16 @@ int run_export_anim(int argc, char** argv) {
   const Mesh& mesh = *scene.mesh;
 
   const bool skeleton_only = anim.skeleton_only();
-  if (anim.export_mode == "skin" && !skeleton_only)
-    throw Error(args.scene, "animation.export \"skin\" needs a skeleton-only animation (other tracks are present)");
+  const bool cage_skin = anim.export_mode == "skin" && anim.cage_pose_only();
+  if (anim.export_mode == "skin" && !skeleton_only && !cage_skin)
+    throw Error(args.scene, "animation.export \"skin\" needs a skeleton-only or a cage-pose-only animation "
+                            "(other tracks are present)");
+  if (anim.influences > 0 && !cage_skin)
+    throw Error(args.scene, "animation.influences applies only to a cage-pose animation exported as \"skin\"");
+  if (cage_skin) {
+    export_cage_skin(args, scene, anim, times, first, last);
+    return 0;
+  }
   if (skeleton_only && anim.export_mode != "morph") {
     SkinnedAnimation skinned;
     skinned.skeleton = anim.skeleton->skeleton;

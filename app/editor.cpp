@@ -23,6 +23,7 @@
 #include "app/commands.h"
 #include "core/base/error.h"
 #include "core/animation/euler_angles.h"
+#include "core/animation/cage_skin.h"
 #include "core/animation/gltf_animation_export.h"
 #include "core/io/mesh_io.h"
 #include "core/base/resources.h"
@@ -180,10 +181,17 @@ Eigen::MatrixXd Editor::positions_of(const Scene& scene, const SkinState& skin) 
   return V;
 }
 
-void Editor::export_animation(const std::string& path) {
+void Editor::export_animation(const std::string& path, int influences) {
   const std::string ext = lower_extension(path);
   if (ext != "glb" && ext != "gltf") throw Error(path, "animation export writes .glb or .gltf");
   if (!timeline_has_keys()) throw Error(path, "the timeline has no keys to export (key a pose or a parameter first)");
+  const bool stack_shown = scene_.stack && scene_.stack->size() > 0 && apply_stack_;
+  if (influences != 0 && influences != 4 && influences != 8)
+    throw Error(path, "a skin export takes 4 or 8 influences, not " + std::to_string(influences));
+  if (influences && (skin_.present() || !scene_.has_cage() || !scene_.timeline.params.empty() || stack_shown ||
+                     scene_.timeline.pose.empty()))
+    throw Error(path, "a skin export needs an animation of the cage pose alone (no skeleton, deformer stack or "
+                      "parameter keys); export morph targets instead");
   if (!skin_active() && !scene_.binding_usable() && scene_.has_cage())
     throw Error(path, "the binding is not ready yet (wait for the bind to finish)");
   Timeline sampling(path);  // frames 0 .. the last key at the timeline's fps
@@ -195,15 +203,23 @@ void Editor::export_animation(const std::string& path) {
   const std::vector<double> times = sampling.frame_times();
   Scene probe = scene_;
   SkinState probe_skin = skin_;
-  std::vector<Eigen::MatrixXd> frames;
+  std::vector<Eigen::MatrixXd> frames, cages;
   for (double t : times) {
     probe.timeline.time = t;
     apply_timeline(probe);  // as set_time does for the scene itself
     apply_skin_keys(probe_skin, t, probe.timeline.loop);
     frames.push_back(positions_of(probe, probe_skin));
+    cages.push_back(probe.posed_cage);
   }
-  write_morph_animation(path, *scene_.mesh, times, frames);
-  show_info("Exported " + std::to_string(count) + " frames to " + path);
+  if (!influences) {
+    write_morph_animation(path, *scene_.mesh, times, frames);
+    show_info("Exported " + std::to_string(count) + " frames to " + path);
+    return;
+  }
+  const CageSkin skin = make_cage_skin(scene_.mesh->V, *scene_.binding, times, cages, frames, influences, path);
+  const std::string bytes = format_cage_skin_animation(*scene_.mesh, skin.animation, ext == "glb", path);
+  write_file_atomic(path, bytes);
+  show_info("Exported " + std::to_string(count) + " frames to " + path + ", " + describe_cage_skin(skin.report, bytes.size()));
 }
 
 void Editor::export_deformed(const std::string& path) {
@@ -974,7 +990,7 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
 }
 
 // Script verbs for the view and what it shows or writes: camera, frame-all, frame-selection, heatmap,
-// gpu-weights, expect-gpu-weights, compare, view-2d, check-gpu, screenshot, export, export-animation,
+// gpu-weights, expect-gpu-weights, compare, view-2d, check-gpu, screenshot, export, export-animation(-skin),
 // save-scene. Returns false for any other verb.
 bool Editor::run_view_script_command(const ScriptCommand& c) {
   const auto& n = c.numbers;
@@ -1026,6 +1042,12 @@ bool Editor::run_view_script_command(const ScriptCommand& c) {
     export_deformed(c.text);
   } else if (v == "export-animation") {
     export_animation(c.text);
+  } else if (v == "export-animation-skin") {  // "4 PATH" or "8 PATH"
+    const size_t space = c.text.find(' ');
+    const std::string k = c.text.substr(0, space);
+    if ((k != "4" && k != "8") || space == std::string::npos)
+      throw Error("export-animation-skin: expected 4|8 PATH, got '" + c.text + "'");
+    export_animation(c.text.substr(space + 1), std::stoi(k));
   } else if (v == "save-scene") {
     save_scene_as(c.text);
   } else {

@@ -51,9 +51,11 @@ class Editor {
   void open_path(const std::string& path);  // .json scene, or a mesh as a new document
   void export_deformed(const std::string& path);
   // The timeline as an animated glTF (.glb/.gltf): the mesh exactly as shown at every frame from 0 to
-  // the last key at the timeline's fps, as morph targets (core/animation/gltf_animation_export). The scene is
-  // sampled on a copy, so the current time and pose stay as they are.
-  void export_animation(const std::string& path);
+  // the last key at the timeline's fps, as morph targets (core/animation/gltf_animation_export), or,
+  // with influences 4 or 8 and an animation of the cage pose alone, as a skin with one joint per cage
+  // vertex and fitted weights (core/animation/cage_skin). The scene is sampled on a copy, so the
+  // current time and pose stay as they are.
+  void export_animation(const std::string& path, int influences = 0);
   void save_scene_as(const std::string& path);
   // Captured at the end of the next frame (so a closing dialog is not in the picture).
   void request_screenshot(const std::string& path) { screenshot_request_ = path; }
@@ -338,6 +340,7 @@ class Editor {
     std::string folder;
     std::string name;
     std::string error;
+    int animation_format = 0;  // Export animation: 0 morph targets, 1 skin (4 influences), 2 skin (8)
   } dialog_;
   void open_file_dialog(FileAction action);
   void run_file_action(FileAction action, const std::string& path);

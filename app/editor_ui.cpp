@@ -521,7 +521,7 @@ void Editor::run_file_action(FileAction action, const std::string& path) {
     case FileAction::LoadPose: execute(make_load_pose(scene_, path)); break;
     case FileAction::SaveScene: save_scene_as(path); break;
     case FileAction::Export: export_deformed(path); break;
-    case FileAction::ExportAnimation: export_animation(path); break;
+    case FileAction::ExportAnimation: export_animation(path, dialog_.animation_format * 4); break;
     case FileAction::Screenshot: request_screenshot(path); break;
   }
 }
@@ -558,7 +558,8 @@ void Editor::draw_file_dialog() {
     }
   };
   bool accept = false;
-  const float footer = ImGui::GetFrameHeightWithSpacing() * (dialog_.error.empty() ? 2.2f : 3.2f);
+  const float footer = ImGui::GetFrameHeightWithSpacing() * ((dialog_.error.empty() ? 2.2f : 3.2f) +
+                                                             (dialog_.action == FileAction::ExportAnimation ? 1.0f : 0.0f));
   ImGui::BeginChild("##entries", ImVec2(0, -footer), true);
   std::error_code ec;
   std::vector<fs::directory_entry> dirs, files;
@@ -586,6 +587,13 @@ void Editor::draw_file_dialog() {
     }
   }
   ImGui::EndChild();
+  if (dialog_.action == FileAction::ExportAnimation) {  // skin: a cage-pose animation only (Editor::export_animation)
+    ImGui::RadioButton("Morph targets", &dialog_.animation_format, 0);
+    ImGui::SameLine();
+    ImGui::RadioButton("Skin, 4 influences", &dialog_.animation_format, 1);
+    ImGui::SameLine();
+    ImGui::RadioButton("Skin, 8 influences", &dialog_.animation_format, 2);
+  }
   ImGui::SetNextItemWidth(-200 * ui_scale_);
   if (ImGui::InputText("##name", &dialog_.name, ImGuiInputTextFlags_EnterReturnsTrue)) accept = true;
   ImGui::SameLine();

@@ -48,6 +48,7 @@ const std::map<std::string, Signature>& signatures() {
       {"heatmap", {Args::Text, 0, 0, "heatmap on|off"}},
       {"export", {Args::Text, 0, 0, "export PATH"}},
       {"export-animation", {Args::Text, 0, 0, "export-animation PATH"}},
+      {"export-animation-skin", {Args::Text, 0, 0, "export-animation-skin 4|8 PATH"}},
       {"screenshot", {Args::Text, 0, 0, "screenshot PATH"}},
       {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},

@@ -25,6 +25,8 @@
 //   frame-all | frame-selection
 //   heatmap on|off              show the first selected handle's weights
 //   export PATH                 deformed mesh (.glb, .gltf or .obj)
+//   export-animation PATH       the timeline as morph targets (.glb or .gltf)
+//   export-animation-skin K PATH  the cage-pose timeline as a skin with K = 4 or 8 fitted influences
 //   screenshot PATH             the whole window as PNG
 //   save-scene PATH
 //   wait N                      render N frames

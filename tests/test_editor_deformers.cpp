@@ -534,6 +534,41 @@ TEST_F(EditorDeformers, ScriptedAnimationExportSamplesTheTimeline) {
   EXPECT_FALSE(fs::exists(bad));
 }
 
+// File > Export animation as a skin (script: export-animation-skin K PATH): a cage-pose timeline is
+// written with one joint per cage vertex and K influences; with a deformer on the timeline it is
+// refused (a skin holds the cage pose alone) and nothing is written.
+TEST_F(EditorDeformers, ScriptedCagePoseAnimationExportsAsASkin) {
+  ASSERT_TRUE(on_path("xvfb-run")) << "xvfb-run is not installed (Debian: apt-get install xvfb xauth)";
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  const fs::path glb = dir / "skin_anim.glb", refused = dir / "refused.glb";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path,
+                       "key-pose 0\nselect 0 1\ndrag 0.2 0 0.1\nkey-pose 1\nfps 4\nexport-animation-skin 8 " +
+                           glb.string() + "\nquit\n",
+                       err),
+            0)
+      << err;
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string gerr, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromFile(&model, &gerr, &warn, glb.string())) << gerr;
+  const cw::Scene scene = cw::load_scene(scene_path);
+  ASSERT_EQ(model.skins.size(), 1u);
+  EXPECT_EQ(model.skins[0].joints.size(), size_t(scene.cage->V.rows()));
+  EXPECT_EQ(model.meshes.at(0).primitives.at(0).attributes.count("WEIGHTS_1"), 1u);
+  EXPECT_EQ(model.animations.at(0).channels.size(), size_t(scene.cage->V.rows()));
+  const cw_test::CommandResult v =
+      cw_test::run_command("node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js' '" + glb.string() + "'");
+  EXPECT_NE(v.output.find("errors: 0 warnings: 0"), std::string::npos) << v.output;
+
+  EXPECT_NE(run_script(scene_path, "add-deformer twist k=0.5\nkey-param 0 k 0\nkey-pose 0\nexport-animation-skin 4 " +
+                                       refused.string() + "\nquit\n",
+                       err),
+            0);
+  EXPECT_NE(err.find("a skin export needs an animation of the cage pose alone"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(refused));
+}
+
 // Lattice points on the timeline: keyed at 0 and 1, the lattice at t = 0.5 has the mean points, and
 // since a lattice is linear in its points the mesh there is the mean of the two keyed meshes. The
 // keys survive a scene save (stack_keys "0.points": one [x, y, z] per point and key).

@@ -22,6 +22,7 @@
 #include "core/io/gltf_io.h"
 #include "core/io/obj_io.h"
 #include "tests/gltf_fixtures.h"
+#include "tests/gltf_reread.h"
 
 using namespace cw;
 using cw_test::make_bar;
@@ -36,46 +37,13 @@ static std::string out_dir() {
 
 // Runs the validator on the files; returns its output, sets ok when every file has 0 errors.
 static std::string validate(const std::vector<std::string>& files, bool& ok) {
-  std::string cmd = "node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js'";
-  for (const auto& f : files) cmd += " '" + f + "'";
-  const cw_test::CommandResult r = cw_test::run_command(cmd);
+  const cw_test::CommandResult r = cw_test::validate_gltf(files);
   ok = r.status == 0;
   return r.output;
 }
 
-static tinygltf::Model load(const std::string& path) {
-  tinygltf::Model model;
-  tinygltf::TinyGLTF loader;
-  std::string err, warn;
-  const bool ok = path.size() > 4 && path.substr(path.size() - 4) == ".glb"
-                      ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-  EXPECT_TRUE(ok) << err;
-  return model;
-}
-
-// Accessor elements as doubles (float, unsigned byte/short/int), honouring byteStride.
-static std::vector<double> read_accessor(const tinygltf::Model& m, int index) {
-  const tinygltf::Accessor& a = m.accessors.at(static_cast<size_t>(index));
-  const tinygltf::BufferView& v = m.bufferViews.at(static_cast<size_t>(a.bufferView));
-  const auto& data = m.buffers.at(static_cast<size_t>(v.buffer)).data;
-  const int comps = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
-  const int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
-  const size_t stride = v.byteStride ? v.byteStride : static_cast<size_t>(comps * size);
-  std::vector<double> out;
-  for (size_t e = 0; e < a.count; ++e)
-    for (int c = 0; c < comps; ++c) {
-      const unsigned char* p = data.data() + v.byteOffset + a.byteOffset + e * stride + static_cast<size_t>(c * size);
-      switch (a.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); out.push_back(f); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out.push_back(*p); break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; std::memcpy(&u, p, 2); out.push_back(u); break; }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; std::memcpy(&u, p, 4); out.push_back(u); break; }
-        default: ADD_FAILURE() << "unexpected component type";
-      }
-    }
-  return out;
-}
+using cw_test::read_accessor;
+static tinygltf::Model load(const std::string& path) { return cw_test::load_gltf(path); }
 
 // A twisting bar: frame k twists with k_twist = 0.6 * t.
 static std::vector<Eigen::MatrixXd> twist_frames(const Mesh& mesh, const std::vector<double>& times) {

@@ -12,7 +12,8 @@ using Vec3 = Eigen::Vector3d;
 void append(Mesh& mesh, const Mesh& part) {
   const int offset = int(mesh.V.rows());
   Eigen::MatrixXd V(mesh.V.rows() + part.V.rows(), 3);
-  V << mesh.V, part.V;
+  if (offset > 0) V.topRows(offset) = mesh.V;
+  V.bottomRows(part.V.rows()) = part.V;
   mesh.V = V;
   for (auto f : part.F) {
     for (int& i : f) i += offset;
@@ -105,7 +106,8 @@ Mesh non_manifold_fins() {
   // two fins on the edge from (1, 1, 0) to (1, 1, 1): that edge is then in four faces
   const int a = 3, b = 7;  // box corners (1, 1, 0) and (1, 1, 1)
   Eigen::MatrixXd V(m.V.rows() + 3, 3);
-  V << m.V, 1.6, 1.3, 0.5, 1.3, 1.6, 0.5, 2.0, 2.0, 2.0;
+  V.topRows(m.V.rows()) = m.V;
+  V.bottomRows(3) << 1.6, 1.3, 0.5, 1.3, 1.6, 0.5, 2.0, 2.0, 2.0;
   m.V = V;
   m.F.push_back({a, b, 8});
   m.F.push_back({b, a, 9});

@@ -167,7 +167,7 @@ tinygltf::Primitive base_primitive(ModelBuilder& b, const Mesh& mesh, const Expo
 
 // The mesh's primitives: `prim` (attributes and morph targets) once per material of a glTF source,
 // each with that material's triangles and the source's materials and textures copied over; a mesh
-// without a glTF source (or whose faces no longer match it) gets one primitive without material.
+// without a glTF source (or whose faces no longer match it) gets one primitive with the default material.
 std::vector<tinygltf::Primitive> material_primitives(ModelBuilder& b, const Mesh& mesh, const ExportVertices& ev,
                                                      const tinygltf::Primitive& prim) {
   std::map<int, std::vector<uint32_t>> by_material;
@@ -180,10 +180,14 @@ std::vector<tinygltf::Primitive> material_primitives(ModelBuilder& b, const Mesh
     idx.insert(idx.end(), ev.indices.begin() + static_cast<long>(3 * t), ev.indices.begin() + static_cast<long>(3 * t + 3));
   }
   if (keep) copy_materials(*mesh.gltf->model, b.model);
+  // Faces without a material get the plain non-metallic default (glTF's own default is fully
+  // metallic and renders black in viewers without an environment map).
+  int default_material = -1;
   std::vector<tinygltf::Primitive> out;
   for (const auto& [material, idx] : by_material) {
     tinygltf::Primitive p = prim;
-    p.material = material;
+    if (material < 0 && default_material < 0) default_material = add_default_material(b.model);
+    p.material = material < 0 ? default_material : material;
     p.indices = b.add_integers(idx, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR, idx.size(),
                                TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     out.push_back(std::move(p));
@@ -205,6 +209,77 @@ void check_base_mesh(const Mesh& mesh, const std::string& path) {
 int add_time_input(ModelBuilder& b, const std::vector<double>& times) {
   std::vector<float> t(times.begin(), times.end());
   return b.add_floats(t, 1, TINYGLTF_TYPE_SCALAR, true);
+}
+
+// JOINTS_n / WEIGHTS_n (n = 0 .. K/4 - 1) of `influences` on the glTF vertices: unsigned byte joint
+// indices up to 256 joints, unsigned short beyond.
+void add_influence_attributes(ModelBuilder& b, tinygltf::Primitive& prim, const ExportVertices& ev,
+                              const SkinInfluences& influences, size_t joint_count, const std::string& path) {
+  if (joint_count > 65536) throw Error(path, "too many joints for glTF skinning");
+  const size_t n = ev.vertex.size();
+  std::vector<float> w(4 * n);
+  std::vector<uint16_t> j(4 * n);
+  for (int set = 0; set < influences.influences() / 4; ++set) {
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 4; ++c) {
+        w[4 * i + static_cast<size_t>(c)] = influences.weights(ev.vertex[i], 4 * set + c);
+        j[4 * i + static_cast<size_t>(c)] = static_cast<uint16_t>(influences.joints(ev.vertex[i], 4 * set + c));
+      }
+    const std::string suffix = "_" + std::to_string(set);
+    if (joint_count <= 256) {
+      const std::vector<uint8_t> j8(j.begin(), j.end());
+      prim.attributes["JOINTS" + suffix] = b.add_integers(j8, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4,
+                                                          n, TINYGLTF_TARGET_ARRAY_BUFFER);
+    } else {
+      prim.attributes["JOINTS" + suffix] = b.add_integers(j, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
+                                                          n, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    prim.attributes["WEIGHTS" + suffix] = b.add_floats(w, 4, TINYGLTF_TYPE_VEC4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
+}
+
+// The skinned mesh as node 0 (a root without transform, as the spec asks) with skin 0, and the scene
+// that holds it (the caller adds the joints' roots).
+tinygltf::Scene add_skinned_mesh(ModelBuilder& b, const Mesh& mesh, const ExportVertices& ev,
+                                 const tinygltf::Primitive& prim, const std::string& name) {
+  tinygltf::Mesh gmesh;
+  gmesh.name = name;
+  gmesh.primitives = material_primitives(b, mesh, ev, prim);
+  b.model.meshes.push_back(gmesh);
+  tinygltf::Node mesh_node;
+  mesh_node.name = name;
+  mesh_node.mesh = 0;
+  mesh_node.skin = 0;
+  b.model.nodes.push_back(mesh_node);
+  tinygltf::Scene scene;
+  scene.nodes.push_back(0);
+  return scene;
+}
+
+int add_inverse_bind_matrices(ModelBuilder& b, const std::vector<Eigen::Matrix4d>& matrices) {
+  std::vector<float> ibm(16 * matrices.size());
+  for (size_t j = 0; j < matrices.size(); ++j) {
+    Eigen::Matrix4d m = matrices[j];
+    m.row(3) << 0, 0, 0, 1;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) ibm[16 * j + static_cast<size_t>(4 * c + r)] = float(m(r, c));  // column-major
+  }
+  return b.add_floats(ibm, 16, TINYGLTF_TYPE_MAT4, false);
+}
+
+// One sampler (shared time input) and channel animating `target` ("rotation", "translation") of `node`.
+void add_node_channel(ModelBuilder& b, tinygltf::Animation& anim, int input, int node, const char* target,
+                      const std::vector<float>& values, int type, bool step) {
+  tinygltf::AnimationSampler sampler;
+  sampler.input = input;
+  sampler.output = b.add_floats(values, tinygltf::GetNumComponentsInType(static_cast<uint32_t>(type)), type, false);
+  sampler.interpolation = step ? "STEP" : "LINEAR";
+  anim.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = static_cast<int>(anim.samplers.size()) - 1;
+  channel.target_node = node;
+  channel.target_path = target;
+  anim.channels.push_back(channel);
 }
 
 }  // namespace
@@ -292,30 +367,9 @@ void write_morph_animation(const std::string& path, const Mesh& base, const std:
 }
 
 void top4_influences(const Eigen::MatrixXd& weights, Eigen::MatrixXi& joints, Eigen::MatrixXf& top_weights) {
-  const Eigen::Index nv = weights.rows(), nb = weights.cols();
-  joints = Eigen::MatrixXi::Zero(nv, 4);
-  top_weights = Eigen::MatrixXf::Zero(nv, 4);
-  std::vector<int> order(static_cast<size_t>(nb));
-  for (Eigen::Index i = 0; i < nv; ++i) {
-    std::iota(order.begin(), order.end(), 0);
-    const size_t k = std::min<size_t>(4, order.size());
-    std::partial_sort(order.begin(), order.begin() + static_cast<long>(k), order.end(), [&](int a, int b) {
-      return weights(i, a) > weights(i, b) || (weights(i, a) == weights(i, b) && a < b);
-    });
-    double sum = 0;
-    for (size_t s = 0; s < k; ++s) sum += std::max(0.0, weights(i, order[s]));
-    if (!(sum > 0)) throw Error("vertex " + std::to_string(i) + " has no positive skinning weight");
-    int slot = 0;
-    for (size_t s = 0; s < k; ++s) {
-      const double w = std::max(0.0, weights(i, order[s])) / sum;
-      if (float(w) <= 0.0f) continue;
-      joints(i, slot) = order[s];
-      top_weights(i, slot) = float(w);
-      ++slot;
-    }
-    // Put the float rounding residual on the largest weight so the stored sum is 1 to float precision.
-    top_weights(i, 0) += 1.0f - top_weights.row(i).sum();
-  }
+  SkinInfluences top = topk_skin_weights(weights, 4);
+  joints = std::move(top.joints);
+  top_weights = std::move(top.weights);
 }
 
 std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& animation, bool binary,
@@ -347,42 +401,9 @@ std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& a
   ModelBuilder b("cagewarp");
   tinygltf::Primitive prim = base_primitive(b, mesh, ev, vertex_normals(mesh.V, triangulate(mesh.F)));
 
-  Eigen::MatrixXi joints;
-  Eigen::MatrixXf top;
-  top4_influences(animation.weights, joints, top);
-  const size_t n = ev.vertex.size();
-  std::vector<float> w(4 * n);
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 4; ++c) w[4 * i + c] = top(ev.vertex[i], c);
-  if (B <= 256) {
-    std::vector<uint8_t> j(4 * n);
-    for (size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 4; ++c) j[4 * i + c] = static_cast<uint8_t>(joints(ev.vertex[i], c));
-    prim.attributes["JOINTS_0"] = b.add_integers(j, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_TYPE_VEC4, n,
-                                                 TINYGLTF_TARGET_ARRAY_BUFFER);
-  } else {
-    if (B > 65536) throw Error(path, "too many joints for glTF skinning");
-    std::vector<uint16_t> j(4 * n);
-    for (size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 4; ++c) j[4 * i + c] = static_cast<uint16_t>(joints(ev.vertex[i], c));
-    prim.attributes["JOINTS_0"] = b.add_integers(j, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
-                                                 n, TINYGLTF_TARGET_ARRAY_BUFFER);
-  }
-  prim.attributes["WEIGHTS_0"] = b.add_floats(w, 4, TINYGLTF_TYPE_VEC4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+  add_influence_attributes(b, prim, ev, topk_skin_weights(animation.weights, 4), B, path);
 
-  tinygltf::Mesh gmesh;
-  gmesh.name = animation.name;
-  gmesh.primitives = material_primitives(b, mesh, ev, prim);
-  b.model.meshes.push_back(gmesh);
-
-  // Node 0: the skinned mesh (a root, no transform, as the spec asks). Nodes 1..B: joints.
-  tinygltf::Node mesh_node;
-  mesh_node.name = animation.name;
-  mesh_node.mesh = 0;
-  mesh_node.skin = 0;
-  b.model.nodes.push_back(mesh_node);
-  tinygltf::Scene scene;
-  scene.nodes.push_back(0);
+  tinygltf::Scene scene = add_skinned_mesh(b, mesh, ev, prim, animation.name);  // node 0; nodes 1..B: joints
   for (size_t j = 0; j < B; ++j) {
     const Joint& joint = skeleton.joints[j];
     tinygltf::Node node;
@@ -398,16 +419,11 @@ std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& a
   b.model.defaultScene = 0;
 
   const std::vector<Eigen::Affine3d> rest = skeleton.rest_transforms();
-  std::vector<float> ibm(16 * B);
-  for (size_t j = 0; j < B; ++j) {
-    Eigen::Matrix4d inv = rest[j].inverse(Eigen::Isometry).matrix();
-    inv.row(3) << 0, 0, 0, 1;
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) ibm[16 * j + 4 * c + r] = float(inv(r, c));  // column-major
-  }
+  std::vector<Eigen::Matrix4d> inverse_bind;
+  for (size_t j = 0; j < B; ++j) inverse_bind.push_back(rest[j].inverse(Eigen::Isometry).matrix());
   tinygltf::Skin skin;
   skin.name = animation.name;
-  skin.inverseBindMatrices = b.add_floats(ibm, 16, TINYGLTF_TYPE_MAT4, false);
+  skin.inverseBindMatrices = add_inverse_bind_matrices(b, inverse_bind);
   for (size_t j = 0; j < B; ++j) skin.joints.push_back(static_cast<int>(j + 1));
   skin.skeleton = 1;
   if (skeleton.joints.size() > 1)
@@ -432,16 +448,8 @@ std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& a
       q[4 * k + 2] = float(r.z());
       q[4 * k + 3] = float(r.w());
     }
-    tinygltf::AnimationSampler sampler;
-    sampler.input = input;
-    sampler.output = b.add_floats(q, 4, TINYGLTF_TYPE_VEC4, false);
-    sampler.interpolation = animation.step || K == 1 ? "STEP" : "LINEAR";
-    anim.samplers.push_back(sampler);
-    tinygltf::AnimationChannel channel;
-    channel.sampler = static_cast<int>(j);
-    channel.target_node = static_cast<int>(j + 1);
-    channel.target_path = "rotation";
-    anim.channels.push_back(channel);
+    add_node_channel(b, anim, input, static_cast<int>(j + 1), "rotation", q, TINYGLTF_TYPE_VEC4,
+                     animation.step || K == 1);
   }
   b.model.animations.push_back(anim);
   return b.serialise(binary, path);
@@ -450,6 +458,87 @@ std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& a
 void write_skinned_animation(const std::string& path, const Mesh& mesh, const SkinnedAnimation& animation) {
   const bool binary = binary_for(path);
   write_file_atomic(path, format_skinned_animation(mesh, animation, binary, path));
+}
+
+std::string format_cage_skin_animation(const Mesh& mesh, const CageSkinAnimation& animation, bool binary,
+                                       const std::string& path) {
+  check_base_mesh(mesh, path);
+  check_times(animation.times, path);
+  const Eigen::Index J = animation.rest_joints.rows();
+  if (J > kMaxCageSkinJoints)
+    throw Error(path, "a cage skin needs one joint per cage vertex: " + std::to_string(J) +
+                          " joints is more than the 65,535 a glTF skin can index");
+  if (J < 1 || animation.rest_joints.cols() != 3 || !animation.rest_joints.allFinite())
+    throw Error(path, "a cage skin needs #joints x 3 finite rest joint positions");
+  const SkinInfluences& inf = animation.influences;
+  const int K = inf.influences();
+  if (K < 4 || K % 4 != 0)
+    throw Error(path, "skin influences must be a positive multiple of 4, got " + std::to_string(K));
+  if (inf.joints.rows() != mesh.V.rows() || inf.weights.rows() != mesh.V.rows() || inf.weights.cols() != K)
+    throw Error(path, "skin influences are given for " + std::to_string(inf.joints.rows()) + " vertices, the mesh has " +
+                          std::to_string(mesh.V.rows()));
+  if (inf.joints.size() > 0 && (inf.joints.minCoeff() < 0 || inf.joints.maxCoeff() >= J))
+    throw Error(path, "a skin joint index is outside 0.." + std::to_string(J - 1));
+  if (!inf.weights.allFinite() || (inf.weights.size() > 0 && inf.weights.minCoeff() < 0))
+    throw Error(path, "skin weights must be finite and non-negative");
+  if (animation.joint_positions.size() != animation.times.size())
+    throw Error(path, std::to_string(animation.joint_positions.size()) + " cage poses for " +
+                          std::to_string(animation.times.size()) + " times");
+  for (size_t k = 0; k < animation.joint_positions.size(); ++k)
+    if (animation.joint_positions[k].rows() != J || animation.joint_positions[k].cols() != 3 ||
+        !animation.joint_positions[k].allFinite())
+      throw Error(path, "cage pose " + std::to_string(k) + " is not " + std::to_string(J) + " finite points");
+
+  const ExportVertices ev = export_vertices(mesh, path);
+  ModelBuilder b("cagewarp");
+  tinygltf::Primitive prim = base_primitive(b, mesh, ev, vertex_normals(mesh.V, triangulate(mesh.F)));
+  add_influence_attributes(b, prim, ev, inf, static_cast<size_t>(J), path);
+  tinygltf::Scene scene = add_skinned_mesh(b, mesh, ev, prim, animation.name);
+
+  // Node 1: the root; nodes 2 .. J+1: one translation-only joint per cage vertex, children of the root.
+  tinygltf::Node root;
+  root.name = animation.name + "_cage";
+  std::vector<Eigen::Matrix4d> inverse_bind;
+  tinygltf::Skin skin;
+  skin.name = animation.name;
+  for (Eigen::Index j = 0; j < J; ++j) {
+    const Eigen::Vector3d c = animation.rest_joints.row(j).transpose();
+    tinygltf::Node node;
+    node.name = "cage_vertex_" + std::to_string(j);
+    node.translation = {c.x(), c.y(), c.z()};
+    b.model.nodes.push_back(node);
+    root.children.push_back(static_cast<int>(j + 2));
+    skin.joints.push_back(static_cast<int>(j + 2));
+    Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+    inv.block<3, 1>(0, 3) = -c;
+    inverse_bind.push_back(inv);
+  }
+  b.model.nodes.insert(b.model.nodes.begin() + 1, root);
+  scene.nodes.push_back(1);
+  b.model.scenes.push_back(scene);
+  b.model.defaultScene = 0;
+  skin.inverseBindMatrices = add_inverse_bind_matrices(b, inverse_bind);
+  skin.skeleton = 1;
+  b.model.skins.push_back(skin);
+
+  tinygltf::Animation anim;
+  anim.name = animation.name;
+  const int input = add_time_input(b, animation.times);
+  const size_t T = animation.times.size();
+  std::vector<float> p(3 * T);
+  for (Eigen::Index j = 0; j < J; ++j) {
+    for (size_t k = 0; k < T; ++k)
+      for (int c = 0; c < 3; ++c) p[3 * k + static_cast<size_t>(c)] = float(animation.joint_positions[k](j, c));
+    add_node_channel(b, anim, input, static_cast<int>(j + 2), "translation", p, TINYGLTF_TYPE_VEC3,
+                     animation.step || T == 1);
+  }
+  b.model.animations.push_back(anim);
+  return b.serialise(binary, path);
+}
+
+void write_cage_skin_animation(const std::string& path, const Mesh& mesh, const CageSkinAnimation& animation) {
+  const bool binary = binary_for(path);
+  write_file_atomic(path, format_cage_skin_animation(mesh, animation, binary, path));
 }
 
 }  // namespace cw

@@ -13,6 +13,12 @@
 // JOINTS_0 (uint8, or uint16 beyond 255 joints) / WEIGHTS_0 (float, top-4, normalised) and one rotation
 // channel per joint (local rotation = rest rotation * pose rotation at each time).
 //
+// Cage skin (a cage-pose animation as a skin): the rest mesh, one root node with one child joint per
+// cage vertex (translation = rest cage vertex, no rotation), inverse bind matrices = translation by
+// minus the rest vertex, JOINTS_n / WEIGHTS_n (n = influences / 4; uint8 up to 256 joints, else uint16)
+// and one translation channel per joint (the posed cage vertex at each time). The mesh then moves
+// by v + sum_j w_j (c'_j - c_j); the weights come from core/animation/skin_weight_fit.
+//
 // Errors (cw::Error naming the output path): an extension other than .glb/.gltf, times not strictly
 // increasing or non-finite, a frame whose vertex count differs from the mesh, non-finite positions,
 // weights that do not match the mesh/skeleton, an unwritable file. Files are written atomically.
@@ -24,6 +30,7 @@
 #include <vector>
 
 #include "core/animation/linear_blend_skinning.h"
+#include "core/animation/skin_weight_fit.h"
 #include "core/geometry/mesh.h"
 
 namespace cw {
@@ -53,6 +60,24 @@ struct SkinnedAnimation {
 std::string format_skinned_animation(const Mesh& mesh, const SkinnedAnimation& animation, bool binary,
                                      const std::string& path = "");
 void write_skinned_animation(const std::string& path, const Mesh& mesh, const SkinnedAnimation& animation);
+
+// At most this many joints in a cage skin (JOINTS_n as unsigned short).
+constexpr int kMaxCageSkinJoints = 65535;
+
+struct CageSkinAnimation {
+  Eigen::MatrixXd rest_joints;                  // #J x 3: the rest cage vertices
+  std::vector<Eigen::MatrixXd> joint_positions;  // per time: #J x 3 posed cage vertices
+  SkinInfluences influences;                     // #V x K, K a multiple of 4
+  std::vector<double> times;                     // strictly increasing
+  bool step = false;
+  std::string name = "cagewarp";
+};
+
+// Errors as above, plus more than kMaxCageSkinJoints joints, K not a positive multiple of 4, a joint
+// index out of range, negative or non-finite weights.
+std::string format_cage_skin_animation(const Mesh& mesh, const CageSkinAnimation& animation, bool binary,
+                                       const std::string& path = "");
+void write_cage_skin_animation(const std::string& path, const Mesh& mesh, const CageSkinAnimation& animation);
 
 // Top-4 joints and weights per vertex as written to JOINTS_0 / WEIGHTS_0 (float-normalised):
 // joints #V x 4 (unused slots joint 0, weight 0), weights #V x 4.

@@ -60,7 +60,9 @@ Eigen::MatrixXd with_mirror_image(const Eigen::MatrixXd& S, int axis, double cen
 struct PointHash {
   double cell;
   std::unordered_map<int64_t, std::vector<int>> bins;
-  static int64_t key(int64_t x, int64_t y, int64_t z) { return (x * 73856093) ^ (y * 19349663) ^ (z * 83492791); }
+  static int64_t key(int64_t x, int64_t y, int64_t z) {  // wrapping (unsigned) hash of the cell
+    return int64_t((uint64_t(x) * 73856093u) ^ (uint64_t(y) * 19349663u) ^ (uint64_t(z) * 83492791u));
+  }
   PointHash(const Eigen::MatrixXd& P, double cell_size) : cell(cell_size) {
     for (Eigen::Index i = 0; i < P.rows(); ++i) {
       const Eigen::Vector3d q = P.row(i).transpose() / cell;

@@ -189,10 +189,11 @@ class Simplifier {
       const double span = std::max(1, start_faces - opt_.max_faces);
       return opt_.progress(std::clamp(double(start_faces - alive_faces_) / span, 0.0, 1.0));
     };
-    for (outward_ = 0; outward_ <= 1 && alive_faces_ > opt_.max_faces; ++outward_) {
-      relax_ = outward_ > 0;
-      cos_max_turn_ = std::cos((relax_ ? 85.0 : opt_.max_normal_turn_degrees) * M_PI / 180.0);
-      cos_min_angle_ = std::cos((relax_ ? std::min(2.0, opt_.min_angle_degrees) : opt_.min_angle_degrees) * M_PI / 180.0);
+    // Second pass, only when the first stalls above the target: collapse points may move outward and
+    // the shape limits are relaxed.
+    for (outward_ = false;; outward_ = true) {
+      cos_max_turn_ = std::cos((outward_ ? 85.0 : opt_.max_normal_turn_degrees) * M_PI / 180.0);
+      cos_min_angle_ = std::cos((outward_ ? std::min(2.0, opt_.min_angle_degrees) : opt_.min_angle_degrees) * M_PI / 180.0);
       queue_ = {};
       for (size_t v = 0; v < pos_.size(); ++v)
         if (vertex_alive_[v])
@@ -214,7 +215,7 @@ class Simplifier {
           break;
         }
       }
-      if (result.cancelled) break;
+      if (result.cancelled || outward_ || alive_faces_ <= opt_.max_faces) break;
     }
     write_back();
     result.faces = alive_faces_;
@@ -645,8 +646,7 @@ class Simplifier {
   unsigned mark_stamp_ = 0;
   unsigned sample_stamp_ = 0, face_stamp_ = 0;
   int alive_faces_ = 0;
-  bool mirrored_ = false, relax_ = false;
-  int outward_ = 0;
+  bool mirrored_ = false, outward_ = false;
   double cos_max_turn_ = 0.5, cos_min_angle_ = 0.98;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue_;
 };

@@ -11,7 +11,7 @@ namespace cw {
 
 using Polygons = std::vector<std::vector<int>>;
 
-struct GltfSource;  // the parsed glTF a mesh came from (gltf_io.h); kept so export preserves materials
+struct GltfSource;  // the parsed glTF a mesh came from, or an OBJ's MTL materials (gltf_io.h); kept for export
 
 struct Mesh {
   Eigen::MatrixXd V;   // #V x 3 positions
@@ -20,7 +20,8 @@ struct Mesh {
   Polygons FUV;        // per-corner indices into UV (empty or same shape as F)
   Eigen::MatrixXd N;   // #N x 3 normals (may be empty)
   Polygons FN;         // per-corner indices into N (empty or same shape as F)
-  std::shared_ptr<const GltfSource> gltf;  // non-null when loaded from .gltf/.glb
+  std::shared_ptr<const GltfSource> gltf;  // non-null when loaded from .gltf/.glb (blocks non-empty), or
+                                           // from an OBJ with materials (material-only: no blocks)
   std::string path;                        // file it was loaded from (for messages)
 
   int num_vertices() const { return static_cast<int>(V.rows()); }

@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "core/base/error.h"
+#include "core/io/mtl_io.h"
 #include "core/io/obj_io.h"
 #include "core/base/resources.h"
 
@@ -250,6 +251,7 @@ struct Traversal {
   std::vector<Eigen::Vector3d> V, N;
   std::vector<Eigen::Vector2d> UV;
   std::vector<bool> visited;
+  std::set<int> checked_skins;
 
   void visit(int node_index, const Eigen::Matrix4d& parent) {
     if (node_index < 0 || node_index >= static_cast<int>(model.nodes.size()))
@@ -270,7 +272,11 @@ struct Traversal {
       reader.fail("node " + std::to_string(node_index) + " refers to mesh " + std::to_string(mesh_index) +
                   " but the file has " + std::to_string(model.meshes.size()));
     const tinygltf::Mesh& gm = model.meshes[static_cast<size_t>(mesh_index)];
-    const Eigen::Matrix3d L = world.topLeftCorner<3, 3>();
+    const int skin = model.nodes[static_cast<size_t>(node_index)].skin;
+    const size_t joint_count = skin >= 0 ? check_skin(node_index, skin) : 0;
+    // A skinned mesh is placed by its joints, not by its node: read it in the bind pose, as stored.
+    const Eigen::Matrix4d placed = skin >= 0 ? Eigen::Matrix4d::Identity() : world;
+    const Eigen::Matrix3d L = placed.topLeftCorner<3, 3>();
     const Eigen::Matrix3d normal_matrix = L.inverse().transpose();
     const bool mirrored = L.determinant() < 0;
     std::map<int, int> block_of_accessor;  // POSITION accessor -> block index for this node
@@ -290,10 +296,11 @@ struct Traversal {
         block.position_accessor = pos_accessor;
         block.first_vertex = static_cast<int>(V.size());
         block.vertex_count = static_cast<int>(P.size() / 3);
-        block.world = world;
+        block.world = placed;
+        block.skin = skin;
         for (size_t i = 0; i < P.size(); i += 3) {
           const Eigen::Vector4d h(P[i], P[i + 1], P[i + 2], 1.0);
-          V.push_back((world * h).head<3>());
+          V.push_back((placed * h).head<3>());
         }
         N.resize(V.size(), Eigen::Vector3d::Zero());
         UV.resize(V.size(), Eigen::Vector2d::Zero());
@@ -319,6 +326,16 @@ struct Traversal {
         const Eigen::Vector3d n = normal_matrix * Eigen::Vector3d(normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]);
         N[block.first_vertex + i] = n.norm() > 0 ? Eigen::Vector3d(n.normalized()) : n;
       }
+      if (skin >= 0)
+        for (const auto& [name, accessor] : prim.attributes) {
+          if (name.rfind("JOINTS_", 0) != 0) continue;
+          const std::vector<double> joints = attribute(name.c_str(), 4);
+          for (size_t i = 0; i < joints.size(); ++i)
+            if (joints[i] >= static_cast<double>(joint_count))
+              reader.fail(role + " " + name + " (accessor " + std::to_string(accessor) + ") vertex " +
+                          std::to_string(i / 4) + " uses joint " + std::to_string(static_cast<long long>(joints[i])) +
+                          " but skin " + std::to_string(skin) + " has " + std::to_string(joint_count) + " joints");
+        }
       const std::vector<double> uvs = attribute("TEXCOORD_0", 2);
       for (size_t i = 0; i < uvs.size() / 2; ++i) UV[block.first_vertex + i] = Eigen::Vector2d(uvs[2 * i], 1.0 - uvs[2 * i + 1]);
       // Triangles of the primitive, in block-local indices.
@@ -352,6 +369,30 @@ struct Traversal {
       }
       // Points and lines: vertices only.
     }
+  }
+
+  // Checks skin `skin` of node `node_index` once; returns its joint count.
+  size_t check_skin(int node_index, int skin) {
+    const std::string role = "skin " + std::to_string(skin);
+    if (skin >= static_cast<int>(model.skins.size()))
+      reader.fail("node " + std::to_string(node_index) + " refers to " + role + " but the file has " +
+                  std::to_string(model.skins.size()) + " skins");
+    const tinygltf::Skin& s = model.skins[static_cast<size_t>(skin)];
+    if (!checked_skins.insert(skin).second) return s.joints.size();
+    if (s.joints.empty()) reader.fail(role + " has no joints");
+    const auto nodes = static_cast<int>(model.nodes.size());
+    for (size_t k = 0; k < s.joints.size(); ++k)
+      if (s.joints[k] < 0 || s.joints[k] >= nodes)
+        reader.fail(role + " joint " + std::to_string(k) + " refers to node " + std::to_string(s.joints[k]) +
+                    ", which does not exist (the file has " + std::to_string(nodes) + " nodes)");
+    if (s.skeleton >= nodes)
+      reader.fail(role + " skeleton refers to node " + std::to_string(s.skeleton) + ", which does not exist (the file has " +
+                  std::to_string(nodes) + " nodes)");
+    if (s.inverseBindMatrices >= 0 &&
+        reader.read(s.inverseBindMatrices, role + " inverseBindMatrices", 16).size() < 16 * s.joints.size())
+      reader.fail(role + " inverseBindMatrices (accessor " + std::to_string(s.inverseBindMatrices) + ") has fewer than " +
+                  std::to_string(s.joints.size()) + " matrices, one per joint");
+    return s.joints.size();
   }
 };
 
@@ -392,7 +433,7 @@ Mesh parse_gltf(const std::string& bytes, const std::string& path, const std::st
   Mesh mesh;
   mesh.path = path;
   auto source = std::make_shared<GltfSource>();
-  Traversal walk{*model, reader, mesh, *source, {}, {}, {}, std::vector<bool>(model->nodes.size(), false)};
+  Traversal walk{*model, reader, mesh, *source, {}, {}, {}, std::vector<bool>(model->nodes.size(), false), {}};
   std::vector<int> roots;
   if (model->defaultScene >= 0 && model->defaultScene < static_cast<int>(model->scenes.size())) {
     roots = model->scenes[static_cast<size_t>(model->defaultScene)].nodes;
@@ -453,6 +494,75 @@ int append_buffer_view(tinygltf::Model& model, const void* data, size_t size, in
   buf.insert(buf.end(), bytes, bytes + size);
   model.bufferViews.push_back(view);
   return static_cast<int>(model.bufferViews.size() - 1);
+}
+
+int add_default_material(tinygltf::Model& model) {
+  tinygltf::Material material;
+  material.name = "default";
+  material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
+  material.pbrMetallicRoughness.metallicFactor = 0.0;
+  material.pbrMetallicRoughness.roughnessFactor = 0.6;
+  model.materials.push_back(material);
+  return static_cast<int>(model.materials.size() - 1);
+}
+
+std::shared_ptr<const GltfSource> material_source(const std::vector<MtlMaterial>& materials,
+                                                  std::vector<int> face_material, std::vector<std::string> warnings) {
+  auto model = std::make_shared<tinygltf::Model>();
+  model->asset.version = "2.0";
+  std::map<std::string, int> texture_of;  // texture file -> texture index
+  for (const MtlMaterial& m : materials) {
+    PbrMaterial pbr = mtl_to_pbr(m);
+    int texture = -1;
+    if (pbr.textured) {
+      auto found = texture_of.find(m.map_Kd);
+      if (found != texture_of.end()) {
+        texture = found->second;
+      } else {
+        tinygltf::Image image;
+        image.image = m.texture;
+        image.mimeType = sniff_mime(image.image, "");
+        image.name = std::filesystem::path(m.map_Kd).filename().string();
+        if (image.mimeType == "image/png" || image.mimeType == "image/jpeg") {
+          model->images.push_back(std::move(image));
+          tinygltf::Texture t;
+          t.source = static_cast<int>(model->images.size() - 1);
+          model->textures.push_back(t);
+          texture = static_cast<int>(model->textures.size() - 1);
+        } else {
+          warnings.push_back(m.map_Kd + ": texture of material '" + m.name +
+                             "' is neither PNG nor JPEG, which glTF needs; exported untextured");
+        }
+        texture_of[m.map_Kd] = texture;
+      }
+      if (texture < 0) {
+        MtlMaterial untextured = m;
+        untextured.texture.clear();
+        pbr = mtl_to_pbr(untextured);
+      }
+    }
+    tinygltf::Material g;
+    g.name = m.name;
+    g.pbrMetallicRoughness.baseColorFactor = {pbr.base_color[0], pbr.base_color[1], pbr.base_color[2], pbr.base_color[3]};
+    g.pbrMetallicRoughness.metallicFactor = pbr.metallic;
+    g.pbrMetallicRoughness.roughnessFactor = pbr.roughness;
+    g.pbrMetallicRoughness.baseColorTexture.index = texture;
+    if (pbr.base_color[3] < 1.0) g.alphaMode = "BLEND";
+    if (pbr.has_specular) {
+      tinygltf::Value::Array colour;
+      for (int c = 0; c < 3; ++c) colour.emplace_back(pbr.specular_color[c]);
+      tinygltf::Value::Object specular;
+      specular["specularColorFactor"] = tinygltf::Value(colour);
+      g.extensions["KHR_materials_specular"] = tinygltf::Value(specular);
+      if (model->extensionsUsed.empty()) model->extensionsUsed.push_back("KHR_materials_specular");
+    }
+    model->materials.push_back(std::move(g));
+  }
+  auto source = std::make_shared<GltfSource>();
+  source->model = model;
+  source->face_material = std::move(face_material);
+  source->warnings = std::move(warnings);
+  return source;
 }
 
 namespace {
@@ -654,6 +764,13 @@ void update_source_model(tinygltf::Model& model, const GltfSource& source, const
       nit->second = done->second;
     }
   }
+  int default_material = -1;
+  for (auto& gm : model.meshes)
+    for (auto& prim : gm.primitives)
+      if (prim.material < 0) {
+        if (default_material < 0) default_material = add_default_material(model);
+        prim.material = default_material;
+      }
   embed_images(model);
 }
 
@@ -674,7 +791,10 @@ tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
   const Eigen::MatrixXd smooth = keep_normals ? Eigen::MatrixXd() : vertex_normals(mesh.V, triangulate(mesh.F));
 
   std::vector<float> positions, normals, uvs;
-  std::vector<uint32_t> indices;
+  // Triangles by material: a material-only source's face materials, else every face on -1 (default).
+  const GltfSource* materials = mesh.gltf && mesh.gltf->model && mesh.gltf->face_material.size() == mesh.F.size()
+                                    ? mesh.gltf.get() : nullptr;
+  std::map<int, std::vector<uint32_t>> indices_of;
   std::unordered_map<CornerKey, uint32_t, CornerHash> vertex_of;
   auto emit = [&](int v, int uv, int n) -> uint32_t {
     const CornerKey key{v, has_uv ? uv : -1, keep_normals ? n : -1};
@@ -694,6 +814,9 @@ tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
   };
   for (size_t f = 0; f < mesh.F.size(); ++f) {
     const auto& face = mesh.F[f];
+    int material = materials ? materials->face_material[f] : -1;
+    if (material >= static_cast<int>(materials ? materials->model->materials.size() : 0)) material = -1;
+    std::vector<uint32_t>& indices = indices_of[material];
     for (size_t k = 1; k + 1 < face.size(); ++k)
       for (size_t corner : {size_t{0}, k, k + 1})
         indices.push_back(emit(face[corner], has_uv ? mesh.FUV[f][corner] : -1, keep_normals ? mesh.FN[f][corner] : -1));
@@ -708,31 +831,35 @@ tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "cagewarp";
+  if (materials) copy_materials(*materials->model, model);
   tinygltf::Primitive prim;
   prim.mode = points ? TINYGLTF_MODE_POINTS : TINYGLTF_MODE_TRIANGLES;
   prim.attributes["POSITION"] = append_accessor(model, positions, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, true);
   if (!points) prim.attributes["NORMAL"] = append_accessor(model, normals, TINYGLTF_TYPE_VEC3, 3, kArrayBuffer, false);
   if (has_uv && !points) prim.attributes["TEXCOORD_0"] = append_accessor(model, uvs, TINYGLTF_TYPE_VEC2, 2, kArrayBuffer, false);
-  if (!points) {
-    tinygltf::Accessor a;
-    a.bufferView = append_buffer_view(model, indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
-    a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    a.type = TINYGLTF_TYPE_SCALAR;
-    a.count = indices.size();
-    model.accessors.push_back(a);
-    prim.indices = static_cast<int>(model.accessors.size() - 1);
-
-    tinygltf::Material material;
-    material.name = "default";
-    material.pbrMetallicRoughness.baseColorFactor = {0.8, 0.8, 0.8, 1.0};
-    material.pbrMetallicRoughness.metallicFactor = 0.0;
-    material.pbrMetallicRoughness.roughnessFactor = 0.6;
-    model.materials.push_back(material);
-    prim.material = 0;
-  }
+  if (points) indices_of[-1];  // one primitive, without indices
+  int default_material = -1;
   tinygltf::Mesh gm;
+  for (const auto& [material, indices] : indices_of) {
+    tinygltf::Primitive part = prim;
+    if (material >= 0) {
+      part.material = material;
+    } else {
+      if (default_material < 0) default_material = add_default_material(model);
+      part.material = default_material;
+    }
+    if (!points) {
+      tinygltf::Accessor a;
+      a.bufferView = append_buffer_view(model, indices.data(), indices.size() * sizeof(uint32_t), kElementArrayBuffer);
+      a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+      a.type = TINYGLTF_TYPE_SCALAR;
+      a.count = indices.size();
+      model.accessors.push_back(a);
+      part.indices = static_cast<int>(model.accessors.size() - 1);
+    }
+    gm.primitives.push_back(part);
+  }
   gm.name = "mesh";
-  gm.primitives.push_back(prim);
   model.meshes.push_back(gm);
   tinygltf::Node node;
   node.mesh = 0;
@@ -750,7 +877,7 @@ tinygltf::Model fresh_model(const Mesh& mesh, const GltfWriteOptions& options) {
 std::string format_gltf(const Mesh& mesh, bool binary, const GltfWriteOptions& options) {
   if (mesh.V.rows() == 0) throw Error(mesh.path, "mesh is empty: nothing to export");
   tinygltf::Model model;
-  if (mesh.gltf && mesh.gltf->model) {
+  if (mesh.gltf && mesh.gltf->model && !mesh.gltf->blocks.empty()) {
     model = *mesh.gltf->model;
     update_source_model(model, *mesh.gltf, mesh, options);
   } else {
@@ -770,6 +897,163 @@ void write_gltf(const std::string& path, const Mesh& mesh, const GltfWriteOption
   const std::string ext = lower_extension(path);
   if (ext != "gltf" && ext != "glb") throw Error(path, "not a .gltf or .glb file name");
   write_file_atomic(path, format_gltf(mesh, ext == "glb", options));
+}
+
+namespace {
+
+// The skins of the source's skinned blocks, in increasing index.
+std::vector<int> used_skins(const Mesh& mesh) {
+  std::set<int> skins;
+  if (mesh.gltf && mesh.gltf->model)
+    for (const auto& block : mesh.gltf->blocks)
+      if (block.skin >= 0) skins.insert(block.skin);
+  return {skins.begin(), skins.end()};
+}
+
+// One inverse bind matrix per joint of `skin` (identities when the skin has none).
+std::vector<Eigen::Matrix4d> inverse_bind_matrices(const tinygltf::Model& model, int skin, const std::string& path) {
+  const tinygltf::Skin& s = model.skins[static_cast<size_t>(skin)];
+  std::vector<Eigen::Matrix4d> out(s.joints.size(), Eigen::Matrix4d::Identity());
+  if (s.inverseBindMatrices < 0) return out;
+  const std::vector<double> m =
+      AccessorReader(model, path).read(s.inverseBindMatrices, "skin " + std::to_string(skin) + " inverseBindMatrices", 16);
+  for (size_t k = 0; k < out.size() && 16 * k + 15 < m.size(); ++k)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) out[k](r, c) = m[16 * k + static_cast<size_t>(4 * c + r)];  // column-major
+  return out;
+}
+
+// Rest global transform of every node (parents from the children lists; unreachable cycles stay local).
+std::vector<Eigen::Matrix4d> rest_globals(const tinygltf::Model& model, std::vector<int>& parent) {
+  const size_t n = model.nodes.size();
+  parent.assign(n, -1);
+  for (size_t i = 0; i < n; ++i)
+    for (int c : model.nodes[i].children)
+      if (c >= 0 && static_cast<size_t>(c) < n) parent[static_cast<size_t>(c)] = static_cast<int>(i);
+  std::vector<Eigen::Matrix4d> global(n);
+  for (size_t i = 0; i < n; ++i) {
+    Eigen::Matrix4d g = local_transform(model.nodes[i]);
+    int p = parent[i];
+    for (size_t depth = 0; p >= 0 && depth < n; ++depth, p = parent[static_cast<size_t>(p)])
+      g = local_transform(model.nodes[static_cast<size_t>(p)]) * g;
+    global[i] = g;
+  }
+  return global;
+}
+
+// Adds `delta` to node `node`'s local translation (TRS or matrix).
+void translate_local(tinygltf::Node& node, const Eigen::Vector3d& delta) {
+  if (node.matrix.size() == 16) {
+    for (int c = 0; c < 3; ++c) node.matrix[static_cast<size_t>(12 + c)] += delta[c];
+    return;
+  }
+  node.translation.resize(3, 0.0);
+  for (int c = 0; c < 3; ++c) node.translation[static_cast<size_t>(c)] += delta[c];
+}
+
+// Adds each moved node's local offset to the keys of the animation channels on its translation.
+void offset_translation_channels(tinygltf::Model& model, const std::map<int, Eigen::Vector3d>& local_offset,
+                                 const std::string& path) {
+  for (size_t a = 0; a < model.animations.size(); ++a) {
+    tinygltf::Animation& anim = model.animations[a];
+    for (size_t ch = 0; ch < anim.channels.size(); ++ch) {
+      tinygltf::AnimationChannel& channel = anim.channels[ch];
+      auto moved = local_offset.find(channel.target_node);
+      if (channel.target_path != "translation" || moved == local_offset.end()) continue;
+      if (channel.sampler < 0 || channel.sampler >= static_cast<int>(anim.samplers.size()))
+        throw Error(path, "animation " + std::to_string(a) + " channel refers to sampler " +
+                              std::to_string(channel.sampler) + ", which does not exist");
+      tinygltf::AnimationSampler sampler = anim.samplers[static_cast<size_t>(channel.sampler)];
+      const std::vector<double> keys =
+          AccessorReader(model, path).read(sampler.output, "animation " + std::to_string(a) + " output", 3);
+      const bool cubic = sampler.interpolation == "CUBICSPLINE";
+      std::vector<float> values(keys.size());
+      for (size_t i = 0; i < keys.size(); ++i)
+        values[i] = static_cast<float>(keys[i] + ((!cubic || (i / 3) % 3 == 1) ? moved->second[i % 3] : 0.0));
+      sampler.output = append_accessor(model, values, TINYGLTF_TYPE_VEC3, 3, 0, false);
+      int users = 0;
+      for (const auto& other : anim.channels) users += other.sampler == channel.sampler;
+      if (users == 1) {
+        anim.samplers[static_cast<size_t>(channel.sampler)] = sampler;
+      } else {  // the sampler also drives other channels: this one gets its own
+        anim.samplers.push_back(sampler);
+        channel.sampler = static_cast<int>(anim.samplers.size() - 1);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+Eigen::MatrixXd skin_joint_positions(const Mesh& mesh) {
+  std::vector<Eigen::Vector3d> rows;
+  for (int skin : used_skins(mesh))
+    for (const Eigen::Matrix4d& ibm : inverse_bind_matrices(*mesh.gltf->model, skin, mesh.path))
+      rows.push_back(ibm.inverse().block<3, 1>(0, 3));
+  Eigen::MatrixXd P(static_cast<Eigen::Index>(rows.size()), 3);
+  for (size_t i = 0; i < rows.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  return P;
+}
+
+void move_skin_joints(Mesh& mesh, const Eigen::MatrixXd& moved) {
+  const std::vector<int> skins = used_skins(mesh);
+  if (skins.empty()) throw Error(mesh.path, "the mesh has no skinned primitive: no joints to move");
+  const Eigen::Index joint_count = skin_joint_positions(mesh).rows();
+  if (moved.rows() != joint_count || moved.cols() != 3 || !moved.allFinite())
+    throw Error(mesh.path, "moved joint positions do not match the skins' " + std::to_string(joint_count) +
+                               " joints (or are not finite)");
+  auto model = std::make_shared<tinygltf::Model>(*mesh.gltf->model);
+  std::vector<int> parent;
+  const std::vector<Eigen::Matrix4d> global = rest_globals(*model, parent);
+  std::map<int, Eigen::Vector3d> world_offset;  // joint node -> translation of its global rest transform
+  Eigen::Index row = 0;
+  for (int skin : skins) {
+    const std::vector<Eigen::Matrix4d> ibm = inverse_bind_matrices(*model, skin, mesh.path);
+    tinygltf::Skin& s = model->skins[static_cast<size_t>(skin)];
+    std::vector<float> values;
+    for (size_t k = 0; k < s.joints.size(); ++k, ++row) {
+      const Eigen::Matrix4d bind = ibm[k].inverse();
+      const Eigen::Vector3d d = moved.row(row).transpose() - bind.block<3, 1>(0, 3);
+      Eigen::Matrix4d moved_bind = bind;
+      moved_bind.block<3, 1>(0, 3) += d;
+      Eigen::Matrix4d inverse = moved_bind.inverse();
+      inverse.row(3) << 0, 0, 0, 1;  // exactly affine, as the validator checks
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) values.push_back(static_cast<float>(inverse(r, c)));
+      const int node = s.joints[k];
+      if (!world_offset.count(node))
+        world_offset[node] = (global[static_cast<size_t>(node)] * ibm[k]).topLeftCorner<3, 3>() * d;
+    }
+    s.inverseBindMatrices = append_accessor(*model, values, TINYGLTF_TYPE_MAT4, 16, 0, false);
+  }
+  // Local translations, parents before children: each node's global moves by its own offset (joints)
+  // or its parent's (everything else), so a joint's local change is its offset less its parent's.
+  const size_t n = model->nodes.size();
+  std::vector<Eigen::Vector3d> offset(n, Eigen::Vector3d::Zero());
+  std::vector<int> order;  // roots first, then children after their parent
+  for (size_t i = 0; i < n; ++i)
+    if (parent[i] < 0) order.push_back(static_cast<int>(i));
+  for (size_t k = 0; k < order.size() && order.size() <= n; ++k)
+    for (int c : model->nodes[static_cast<size_t>(order[k])].children)
+      if (c >= 0 && static_cast<size_t>(c) < n && parent[static_cast<size_t>(c)] == order[k]) order.push_back(c);
+  std::map<int, Eigen::Vector3d> local_offset;
+  for (int i : order) {
+    const Eigen::Vector3d inherited = parent[static_cast<size_t>(i)] >= 0 ? offset[static_cast<size_t>(parent[static_cast<size_t>(i)])]
+                                                                          : Eigen::Vector3d::Zero();
+    auto own = world_offset.find(i);
+    offset[static_cast<size_t>(i)] = own == world_offset.end() ? inherited : own->second;
+    if (own == world_offset.end() || own->second == inherited) continue;
+    const Eigen::Matrix3d P = parent[static_cast<size_t>(i)] >= 0
+                                  ? Eigen::Matrix3d(global[static_cast<size_t>(parent[static_cast<size_t>(i)])].topLeftCorner<3, 3>())
+                                  : Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d delta = P.inverse() * (own->second - inherited);
+    translate_local(model->nodes[static_cast<size_t>(i)], delta);
+    local_offset[i] = delta;
+  }
+  offset_translation_channels(*model, local_offset, mesh.path);
+  auto source = std::make_shared<GltfSource>(*mesh.gltf);
+  source->model = model;
+  mesh.gltf = source;
 }
 
 }  // namespace cw

@@ -1,14 +1,20 @@
 #include "core/io/obj_io.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "core/base/error.h"
 #include "core/base/resources.h"
+#include "core/io/gltf_io.h"
+#include "core/io/mtl_io.h"
 
 namespace cw {
 
@@ -55,6 +61,11 @@ struct Corner {
 class ObjParser {
  public:
   ObjParser(const std::string& text, const std::string& path) : text_(text), path_(path) {}
+
+  // After parse(): the `mtllib` statements (each the rest of its line) and per face the name of the
+  // material in use (`usemtl`, "" before any).
+  std::vector<std::string> libraries_;
+  std::vector<std::string> face_material_;
 
   Mesh parse() {
     const char* p = text_.data();
@@ -125,8 +136,20 @@ class ObjParser {
       for (int k = 0; k < 3; ++k) normals_.push_back(number(c, "normal coordinate"));
     } else if (key == "f") {
       parse_face(c);
+    } else if (key == "usemtl") {
+      material_ = rest_of_line(c);
+    } else if (key == "mtllib") {
+      const std::string names = rest_of_line(c);
+      if (!names.empty()) libraries_.push_back(names);
     }
-    // o, g, s, usemtl, mtllib, l, p and anything else: tolerated, not needed for deformation.
+    // o, g, s, l, p and anything else: tolerated, not needed for deformation.
+  }
+
+  static std::string rest_of_line(LineCursor& c) {
+    c.skip_blanks();
+    const char* last = c.end;
+    while (last > c.p && is_space(last[-1])) --last;
+    return std::string(c.p, static_cast<size_t>(last - c.p));
   }
 
   void parse_face(LineCursor& c) {
@@ -158,6 +181,7 @@ class ObjParser {
     if (!all_uv) fuv.clear();
     if (!all_n) fn.clear();
     F_.push_back(std::move(fv));
+    face_material_.push_back(material_);
     FUV_.push_back(std::move(fuv));
     FN_.push_back(std::move(fn));
     face_lines_.push_back(line_);
@@ -217,7 +241,46 @@ class ObjParser {
   std::vector<double> positions_, uvs_, normals_;
   Polygons F_, FUV_, FN_;
   std::vector<int> face_lines_;
+  std::string material_;
 };
+
+// The files of one `mtllib` statement, relative to `folder`: the whole statement when it names an
+// existing file (names with spaces), else its blank-separated names.
+std::vector<std::string> library_files(std::string statement, const std::filesystem::path& folder) {
+  std::replace(statement.begin(), statement.end(), '\\', '/');
+  if (std::filesystem::is_regular_file(folder / statement)) return {(folder / statement).lexically_normal().string()};
+  std::vector<std::string> files;
+  std::istringstream names(statement);
+  for (std::string name; names >> name;) files.push_back((folder / name).lexically_normal().string());
+  return files;
+}
+
+// The materials of `mtllib` libraries as a material-only glTF source, with per face the index of its
+// `usemtl` material (-1 before any usemtl or for a name no library defines, both warned about).
+void attach_materials(Mesh& mesh, const ObjParser& parser) {
+  if (parser.libraries_.empty() &&
+      std::all_of(parser.face_material_.begin(), parser.face_material_.end(), [](const std::string& n) { return n.empty(); }))
+    return;
+  const std::filesystem::path folder = std::filesystem::path(mesh.path).parent_path();
+  std::vector<std::string> warnings;
+  std::vector<MtlMaterial> materials;
+  for (const std::string& statement : parser.libraries_)
+    for (const std::string& file : library_files(statement, folder)) {
+      std::vector<MtlMaterial> more = read_mtl(file, warnings);
+      materials.insert(materials.end(), more.begin(), more.end());
+    }
+  std::map<std::string, int> index_of;
+  for (size_t i = 0; i < materials.size(); ++i) index_of.emplace(materials[i].name, static_cast<int>(i));
+  std::vector<int> face_material;
+  std::set<std::string> unknown;
+  for (const std::string& name : parser.face_material_) {
+    auto it = index_of.find(name);
+    face_material.push_back(it == index_of.end() ? -1 : it->second);
+    if (it == index_of.end() && !name.empty() && unknown.insert(name).second)
+      warnings.push_back(mesh.path + ": material '" + name + "' is not defined by any mtllib; its faces get the default material");
+  }
+  mesh.gltf = material_source(materials, std::move(face_material), std::move(warnings));
+}
 
 void append_double(std::string& out, double x) {
   char buf[32];
@@ -246,7 +309,13 @@ void append_rows(std::string& out, const char* key, const Eigen::MatrixXd& M) {
 
 Mesh parse_obj(const std::string& text, const std::string& path) { return ObjParser(text, path).parse(); }
 
-Mesh read_obj(const std::string& path) { return parse_obj(read_file_bytes(path), path); }
+Mesh read_obj(const std::string& path) {
+  const std::string text = read_file_bytes(path);
+  ObjParser parser(text, path);
+  Mesh mesh = parser.parse();
+  attach_materials(mesh, parser);
+  return mesh;
+}
 
 std::string format_obj(const Mesh& mesh, const ObjWriteOptions& options) {
   Eigen::MatrixXd N = mesh.N;

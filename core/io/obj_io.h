@@ -1,8 +1,14 @@
 #pragma once
 // Wavefront OBJ reading and writing.
 // read_obj: `v`, `vt`, `vn` and `f` lines with every index form (`1`, `1/2`, `1//3`, `1/2/3`),
-// negative (relative) indices and polygons; comments, `o`, `g`, `s`, `usemtl`, `mtllib`, `l`, `p` and
-// other statements are tolerated; CRLF and trailing whitespace are fine. Output: Mesh with V in file
+// negative (relative) indices and polygons; comments, `o`, `g`, `s`, `l`, `p` and other statements are
+// tolerated; CRLF and trailing whitespace are fine.
+// Materials (read_obj): `mtllib` files (relative to the OBJ's folder; several per statement, or one
+// name with spaces) are read with mtl_io.h and each face gets the material of the `usemtl` before it.
+// They travel as a material-only GltfSource (Mesh::gltf, gltf_io.h material_source: no blocks,
+// face_material per face) so every glTF writer exports them. Problems are warnings in
+// Mesh::gltf->warnings, never errors: a missing MTL file or texture, an unknown material name (its
+// faces, and faces before any usemtl, get the default material). Output: Mesh with V in file
 // order, F (polygons), and UV/FUV, N/FN when the file has them. UVs are kept in OBJ convention
 // (origin bottom-left). If only some faces carry `vt`, the others point at one extra (0,0) UV; if only
 // some carry `vn`, normals are dropped (they can be recomputed).
@@ -16,7 +22,8 @@
 namespace cw {
 
 Mesh read_obj(const std::string& path);
-// Parses OBJ text; `path` is only used in messages.
+// Parses OBJ text; `path` is only used in messages. Geometry only: `mtllib`/`usemtl` are ignored here
+// (read_obj reads the materials, relative to the OBJ file).
 Mesh parse_obj(const std::string& text, const std::string& path);
 
 struct ObjWriteOptions {

@@ -165,7 +165,7 @@ KeyframeTrack read_cage_pose(const Reader& r, const json& track, const Scene& sc
   });
 }
 
-// animation.fps / loop / export: the playback settings.
+// animation.fps / loop / export / influences: the playback and export settings.
 void read_playback(const Reader& r, const json& a, SceneAnimation& anim) {
   const std::string A = "animation";
   if (a.contains("fps")) {
@@ -180,6 +180,12 @@ void read_playback(const Reader& r, const json& a, SceneAnimation& anim) {
     anim.export_mode = a["export"].get<std::string>();
     if (anim.export_mode != "morph" && anim.export_mode != "skin")
       r.fail(A + ".export", "expected \"morph\" or \"skin\", got \"" + anim.export_mode + "\"");
+  }
+  if (a.contains("influences")) {
+    const json& k = a["influences"];
+    if (!k.is_number() || (k.get<double>() != 4 && k.get<double>() != 8))
+      r.fail(A + ".influences", "expected 4 or 8 (joints per vertex of a cage skin), got " + k.dump());
+    anim.influences = k.get<int>();
   }
 }
 
@@ -345,8 +351,8 @@ SceneAnimation parse_with(const json& doc, const Scene& scene, const Reader& r) 
   if (!doc.is_object() || !doc.contains("animation")) throw Error(r.file, "no \"animation\" section");
   const json& a = doc["animation"];
   const std::string A = "animation";
-  r.only(a, {"fps", "start", "end", "loop", "export", "cage_pose", "lattice", "object_path", "deformers", "tool",
-             "skeleton"},
+  r.only(a, {"fps", "start", "end", "loop", "export", "influences", "cage_pose", "lattice", "object_path", "deformers",
+             "tool", "skeleton"},
          A);
   SceneAnimation anim;
   anim.source = r.file;

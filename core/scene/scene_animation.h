@@ -69,6 +69,9 @@ struct SceneAnimation {
   std::shared_ptr<const DeformerStack> stack;
   std::map<std::string, KeyframeTrack> stack_keys;
   std::string export_mode = "auto";  // auto | morph | skin
+  // Joints per vertex of a cage-pose animation exported as a skin ("influences": 4 or 8; 0 = not given,
+  // which means 4). Only a cage skin takes it.
+  int influences = 0;
 
   // Only a skeleton is animated (export-anim writes a glTF skin then).
   bool skeleton_only() const;

@@ -1,0 +1,57 @@
+#pragma once
+// Reading back what cagewarp wrote: a glTF/GLB file through tinygltf, an accessor's elements as
+// doubles, and the Khronos validator's report, for the tests that re-evaluate exported files.
+#include <gtest/gtest.h>
+#include <tiny_gltf.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "tests/test_util.h"
+
+namespace cw_test {
+
+// The Khronos validator (tests/validate_gltf.js) on `files`: one "errors: N warnings: M FILE" line per
+// file, then its errors; status 0 when no file has errors.
+inline CommandResult validate_gltf(const std::vector<std::string>& files) {
+  std::string cmd = "node '" + std::string(CAGEWARP_SOURCE_DIR) + "/tests/validate_gltf.js'";
+  for (const auto& f : files) cmd += " '" + f + "'";
+  return run_command(cmd);
+}
+
+inline tinygltf::Model load_gltf(const std::string& path) {
+  tinygltf::Model model;
+  tinygltf::TinyGLTF loader;
+  std::string err, warn;
+  const bool ok = path.size() > 4 && path.substr(path.size() - 4) == ".glb"
+                      ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                      : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  EXPECT_TRUE(ok) << err;
+  return model;
+}
+
+// Accessor elements as doubles (float, unsigned byte/short/int), honouring byteStride.
+inline std::vector<double> read_accessor(const tinygltf::Model& m, int index) {
+  const tinygltf::Accessor& a = m.accessors.at(static_cast<size_t>(index));
+  const tinygltf::BufferView& v = m.bufferViews.at(static_cast<size_t>(a.bufferView));
+  const auto& data = m.buffers.at(static_cast<size_t>(v.buffer)).data;
+  const int comps = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(a.type));
+  const int size = tinygltf::GetComponentSizeInBytes(static_cast<uint32_t>(a.componentType));
+  const size_t stride = v.byteStride ? v.byteStride : static_cast<size_t>(comps * size);
+  std::vector<double> out;
+  for (size_t e = 0; e < a.count; ++e)
+    for (int c = 0; c < comps; ++c) {
+      const unsigned char* p = data.data() + v.byteOffset + a.byteOffset + e * stride + static_cast<size_t>(c * size);
+      switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; std::memcpy(&f, p, 4); out.push_back(f); break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: out.push_back(*p); break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; std::memcpy(&u, p, 2); out.push_back(u); break; }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; std::memcpy(&u, p, 4); out.push_back(u); break; }
+        default: ADD_FAILURE() << "unexpected component type";
+      }
+    }
+  return out;
+}
+
+}  // namespace cw_test
