@@ -55,6 +55,29 @@ inline Mesh l_prism_cage() {
   return m;
 }
 
+// Regular octahedron with vertices at +-r on the axes (8 outward triangles).
+inline Mesh octahedron_cage(double r = 1) {
+  Mesh m;
+  m.V.resize(6, 3);
+  m.V << r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r, 0, 0, 0, r, 0, 0, -r;
+  m.F = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+  m.path = "octahedron.obj";
+  return m;
+}
+
+// A planar (2D) cage: the polygon through `xy` (in order) at height z, as one face.
+inline Mesh polygon_cage(const std::vector<Eigen::Vector2d>& xy, double z = 0) {
+  Mesh m;
+  m.V.resize(static_cast<Eigen::Index>(xy.size()), 3);
+  m.F.emplace_back();
+  for (size_t i = 0; i < xy.size(); ++i) {
+    m.V.row(static_cast<Eigen::Index>(i)) << xy[i].x(), xy[i].y(), z;
+    m.F[0].push_back(static_cast<int>(i));
+  }
+  m.path = "polygon.obj";
+  return m;
+}
+
 // A closed bar along +z: `rings` rings of `sides` vertices (radius r), z from 0 to length, capped.
 inline Mesh make_bar(int rings, int sides, double r, double length) {
   Mesh m;

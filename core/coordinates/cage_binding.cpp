@@ -10,6 +10,7 @@
 #include "core/coordinates/harmonic_coordinates.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
+#include "core/coordinates/thread_count.h"
 #include "core/geometry/winding_number.h"
 
 namespace cw {
@@ -130,6 +131,7 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
 
 CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method, const BindOptions& options,
                       const ProgressFn& progress) {
+  worker_thread_count(options.threads, 1);  // rejects a negative count before any work
   if (method == CoordMethod::Barycentric && cage.F.size() == 1 && cage.F[0].size() == 3 && cage.V.cols() == 3) {
     // A single triangle (2D or 3D): signed area ratios of the point projected onto its plane (affine, so
     // points outside the triangle are extrapolated linearly; they are counted as outside).

@@ -24,7 +24,7 @@ using ProgressFn = std::function<bool(double)>;
 struct BindOptions {
   int grid = 64;              // harmonic coordinates: grid cells along the longest cage axis
   std::string cache_dir;      // harmonic coordinates: on-disk cache ("" = none)
-  int threads = 0;            // 0 = all hardware threads
+  int threads = 0;            // 0 = all hardware threads; clamped to them and to the work; < 0 throws
 };
 
 struct CageBinding {

@@ -2,6 +2,8 @@
 
 #include "core/coordinates/barycentric_coordinates.h"
 #include "core/base/error.h"
+#include "core/coordinates/thread_count.h"
+#include "core/geometry/mesh.h"  // bbox_diagonal
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled
 
@@ -38,9 +40,7 @@ constexpr double kInv4Pi = 1.0 / (4 * kPi);
 template <class Fn>
 void parallel_chunks(Eigen::Index n, int threads, Eigen::Index chunk, const std::function<bool(double)>& progress,
                      Fn&& fn) {
-  const unsigned hw = std::thread::hardware_concurrency();
-  int count = threads > 0 ? threads : static_cast<int>(hw ? hw : 1);
-  count = static_cast<int>(std::max<Eigen::Index>(1, std::min<Eigen::Index>(count, (n + chunk - 1) / chunk)));
+  const int count = worker_thread_count(threads, (n + chunk - 1) / chunk);
   std::atomic<Eigen::Index> next{0}, done{0};
   std::atomic<bool> cancelled{false};
   auto worker = [&](bool report) {
@@ -109,6 +109,8 @@ struct GreenCage {
   Eigen::MatrixXd normals;                 // #T x 3 unit outward normals
   FaceArrays F;
   std::vector<std::pair<int, int>> edges;  // unique edges (a < b)
+  std::vector<Eigen::Index> edge_face;     // one face next to each unique edge
+  double diag = 0;                         // bounding-box diagonal
   Eigen::MatrixXd edge_dir;                // unit direction a -> b
   Eigen::VectorXd edge_len;
   // Padded structure-of-arrays copies for the SIMD kernel (multiples of kPad; padding is harmless).
@@ -157,7 +159,10 @@ GreenCage::GreenCage(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) : CV(V)
       const Eigen::Vector3d grad = n.cross(v[(k + 2) % 3] - v[(k + 1) % 3]) / (2 * area);
       const int a = std::min(T(j, k), T(j, (k + 1) % 3)), b = std::max(T(j, k), T(j, (k + 1) % 3));
       const auto it = edge_index.emplace(std::make_pair(a, b), static_cast<int>(edges.size()));
-      if (it.second) edges.emplace_back(a, b);
+      if (it.second) {
+        edges.emplace_back(a, b);
+        edge_face.push_back(j);
+      }
       for (int c = 0; c < 3; ++c) {
         F.v[3 * k + c][jj] = v[k](c);
         F.m[3 * k + c][jj] = m(c);
@@ -176,6 +181,7 @@ GreenCage::GreenCage(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) : CV(V)
     }
   }
   const size_t ne = edges.size();
+  diag = bbox_diagonal(V);
   center = 0.5 * (V.colwise().minCoeff() + V.colwise().maxCoeff()).transpose();
   edge_dir.resize(static_cast<Eigen::Index>(ne), 3);
   edge_len.resize(static_cast<Eigen::Index>(ne));
@@ -495,6 +501,35 @@ __attribute__((target("avx2,fma"))) void green_point_avx2(const Eigen::Vector3d&
   green_point_simd<4>(eta, G, S, out);
 }
 
+// row += sign * alpha with x = sum_k alpha_k v_k + alpha_n n_t in face t's frame (alpha_k: barycentric
+// coordinates of x's projection onto the face's plane, negative outside it; alpha_n: height).
+void add_face_frame(const Eigen::Vector3d& x, const GreenCage& G, Eigen::Index t, double sign, double* row) {
+  const Eigen::MatrixXd& CV = G.CV;
+  const Eigen::MatrixXi& CT = G.CT;
+  const Eigen::Vector3d a = CV.row(CT(t, 0)), b = CV.row(CT(t, 1)), c = CV.row(CT(t, 2));
+  const Eigen::Vector3d n = G.normals.row(t).transpose();
+  const double alpha_n = (x - a).dot(n);
+  const Eigen::Vector3d in_plane = x - alpha_n * n;
+  const Eigen::Vector3d m = (b - a).cross(c - a);
+  const double m2 = m.squaredNorm();
+  const double t0 = (c - b).cross(in_plane - b).dot(m) / m2, t1 = (a - c).cross(in_plane - c).dot(m) / m2;
+  row[CT(t, 0)] += sign * t0;
+  row[CT(t, 1)] += sign * t1;
+  row[CT(t, 2)] += sign * (1 - t0 - t1);
+  row[G.nv + t] += sign * alpha_n;
+}
+
+// A face next to a cage edge (or vertex) closer than `tol` to eta, or -1.
+Eigen::Index face_near_edge(const Eigen::Vector3d& eta, const GreenCage& G, double tol) {
+  for (size_t e = 0; e < G.edges.size(); ++e) {
+    const Eigen::Index ei = static_cast<Eigen::Index>(e);
+    const Eigen::Vector3d d = eta - G.CV.row(G.edges[e].first).transpose(), dir = G.edge_dir.row(ei).transpose();
+    const double s = std::clamp(d.dot(dir), 0.0, G.edge_len(ei));
+    if ((d - s * dir).squaredNorm() <= tol * tol) return G.edge_face[e];
+  }
+  return -1;
+}
+
 // Exterior extension of one row (eta outside the cage) through the nearest face that has eta on its
 // outer side: phi_k += alpha_k, psi_t += alpha_n with eta = sum_k alpha_k v_k + alpha_n n_t.
 void extend_exterior_row(const Eigen::Vector3d& eta, const GreenCage& G, double* row) {
@@ -515,19 +550,26 @@ void extend_exterior_row(const Eigen::Vector3d& eta, const GreenCage& G, double*
       best_above = above;
     }
   }
-  if (best < 0) return;
-  const Eigen::Vector3d a = CV.row(CT(best, 0)), b = CV.row(CT(best, 1)), c = CV.row(CT(best, 2));
-  const Eigen::Vector3d n = G.normals.row(best).transpose();
-  const double alpha_n = (eta - a).dot(n);
-  const Eigen::Vector3d in_plane = eta - alpha_n * n;
-  // Barycentric coordinates of the in-plane projection (may be negative: linear continuation).
-  const Eigen::Vector3d m = (b - a).cross(c - a);
-  const double m2 = m.squaredNorm();
-  const double t0 = (c - b).cross(in_plane - b).dot(m) / m2, t1 = (a - c).cross(in_plane - c).dot(m) / m2;
-  row[CT(best, 0)] += t0;
-  row[CT(best, 1)] += t1;
-  row[CT(best, 2)] += 1 - t0 - t1;
-  row[G.nv + best] += alpha_n;
+  if (best >= 0) add_face_frame(eta, G, best, 1.0, row);
+}
+
+// Within kNearEdge diagonals of a cage edge or vertex the closed forms lose ~5e-14 diag / distance (the
+// solid angles of the faces there are 0/0), and exactly on one they are undefined. Such a row is
+// evaluated at eta' = eta - 2 kNearEdge diag n (n: the normalised sum of the normals of the faces that
+// close to eta), then moved back through the frame of a face t at that edge: + alpha_t(eta) -
+// alpha_t(eta'), which adds exactly eta - eta' (and 0 to the sum of phi).
+constexpr double kNearEdge = 1e-6;
+
+Eigen::Vector3d shifted_point(const Eigen::Vector3d& eta, const GreenCage& G, Eigen::Index near) {
+  const double tol = kNearEdge * G.diag;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (Eigen::Index j = 0; j < G.nt; ++j) {
+    const Eigen::Vector3d a = G.CV.row(G.CT(j, 0)), b = G.CV.row(G.CT(j, 1)), c = G.CV.row(G.CT(j, 2));
+    const Eigen::Vector3d bc = closest_point_triangle_barycentric(eta, a, b, c);
+    if ((bc(0) * a + bc(1) * b + bc(2) * c - eta).squaredNorm() <= tol * tol) n += G.normals.row(j).transpose();
+  }
+  if (!(n.norm() > 0.1)) n = G.normals.row(near).transpose();  // opposite faces of a thin part
+  return eta - 2 * tol * n.normalized();
 }
 
 enum class GreenKernel { Reference, Fast };
@@ -562,12 +604,19 @@ Eigen::MatrixXd green_coordinates_3d_impl(const Eigen::MatrixXd& P, const Eigen:
     for (Eigen::Index r = begin; r < end; ++r) {
       double* row = &block[static_cast<size_t>((r - begin) * cols)];
       const Eigen::Vector3d eta = P.row(r).transpose();
-      point(eta, G, S, row);
+      const Eigen::Index near = face_near_edge(eta, G, kNearEdge * G.diag);
+      const Eigen::Vector3d at = near < 0 ? eta : shifted_point(eta, G, near);
+      point(at, G, S, row);
       double winding = 0;
       for (Eigen::Index i = 0; i < nv; ++i) winding += row[i];
-      if (winding >= 0.5) continue;
-      ++outside;
-      if (extend_exterior) extend_exterior_row(eta, G, row);
+      if (winding < 0.5) {
+        ++outside;
+        if (extend_exterior) extend_exterior_row(at, G, row);
+      }
+      if (near >= 0 && (extend_exterior || winding >= 0.5)) {
+        add_face_frame(eta, G, near, 1.0, row);
+        add_face_frame(at, G, near, -1.0, row);
+      }
     }
     for (Eigen::Index c = 0; c < cols; ++c) {
       double* dst = &W(begin, c);
@@ -598,8 +647,30 @@ Eigen::MatrixXd green_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cag
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(P.rows(), nv + ne);
   std::atomic<int> outside{0};
   auto vert = [&](Eigen::Index j) { return Eigen::Vector2d(cage.P.row(cage.loop[static_cast<size_t>(j % ne)])); };
+  // row += sign * alpha with x = (1 - t) v_j + t v_{j+1} + alpha_n n_j in edge j's frame.
+  auto add_edge_frame = [&](const Eigen::Vector2d& x, Eigen::Index j, double sign, auto&& row) {
+    const Eigen::Vector2d v1 = vert(j), a = vert(j + 1) - v1;
+    const Eigen::Vector2d n = Eigen::Vector2d(a.y(), -a.x()).normalized();
+    const double t = (x - v1).dot(a) / a.squaredNorm();
+    row(cage.loop[static_cast<size_t>(j)]) += sign * (1 - t);
+    row(cage.loop[static_cast<size_t>((j + 1) % ne)]) += sign * t;
+    row(nv + j) += sign * (x - v1).dot(n);
+  };
+  // Exactly on a cage vertex the closed forms are 0/0 (and lose digits within ~1e-12 of one): the row is
+  // evaluated 2e-6 diagonals inside along the normal of the edge starting there and moved back through
+  // that edge's frame, which adds exactly the difference (as in 3D).
+  const double diag = (cage.P.colwise().maxCoeff() - cage.P.colwise().minCoeff()).norm();
+  const double near_vertex = 1e-12 * diag, shift = 2e-6 * diag;
   parallel_for(P.rows(), threads, progress, [&](Eigen::Index r) {
-    const Eigen::Vector2d eta(P(r, 0), P(r, 1));
+    const Eigen::Vector2d point(P(r, 0), P(r, 1));
+    Eigen::Index near = -1;
+    for (Eigen::Index j = 0; j < ne && near < 0; ++j)
+      if ((vert(j) - point).norm() <= near_vertex) near = j;
+    Eigen::Vector2d eta = point;
+    if (near >= 0) {
+      const Eigen::Vector2d a = vert(near + 1) - vert(near);
+      eta -= shift * Eigen::Vector2d(a.y(), -a.x()).normalized();
+    }
     auto row = W.row(r);
     for (Eigen::Index j = 0; j < ne; ++j) {
       const int i1 = cage.loop[static_cast<size_t>(j)], i2 = cage.loop[static_cast<size_t>((j + 1) % ne)];
@@ -630,6 +701,10 @@ Eigen::MatrixXd green_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cag
       row(i1) += theta / (2 * kPi) - phi2;
     }
     const double winding = row.head(nv).sum();
+    if (near >= 0 && (extend_exterior || winding >= 0.5)) {
+      add_edge_frame(point, near, 1.0, row);
+      add_edge_frame(eta, near, -1.0, row);
+    }
     if (winding >= 0.5) return;
     ++outside;
     if (!extend_exterior) return;
@@ -649,13 +724,7 @@ Eigen::MatrixXd green_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cag
         best_above = above;
       }
     }
-    if (best < 0) return;
-    const Eigen::Vector2d v1 = vert(best), v2 = vert(best + 1), a = v2 - v1;
-    const Eigen::Vector2d n = Eigen::Vector2d(a.y(), -a.x()).normalized();
-    const double t = (eta - v1).dot(a) / a.squaredNorm();
-    row(cage.loop[static_cast<size_t>(best)]) += 1 - t;
-    row(cage.loop[static_cast<size_t>((best + 1) % ne)]) += t;
-    row(nv + best) += (eta - v1).dot(n);
+    if (best >= 0) add_edge_frame(eta, best, 1.0, row);
   });
   if (outside_count) *outside_count = outside.load();
   return W;

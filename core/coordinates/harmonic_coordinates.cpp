@@ -20,6 +20,7 @@
 #include "core/base/error.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
+#include "core/coordinates/thread_count.h"
 #include "core/base/resources.h"
 #include "core/geometry/winding_number.h"
 
@@ -357,11 +358,6 @@ std::size_t memory_budget() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
   const double phys = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 8.0 * (1ull << 30);
   return static_cast<std::size_t>(0.6 * phys);
-}
-
-int thread_count(int requested) {
-  const unsigned hw = std::thread::hardware_concurrency();
-  return requested > 0 ? requested : static_cast<int>(hw ? hw : 1);
 }
 
 // Mean value coordinates of points Q (#Q x 3) w.r.t. the cage (3D: Ju et al. 2005; 2D: Floater 2003).
@@ -874,7 +870,7 @@ Eigen::MatrixXd harmonic_coordinates(const Eigen::MatrixXd& P, const CageBoundar
   }
 
   const GridLayout layout = layout_grid(cage, grid);
-  const int threads = std::max(1, thread_count(options.threads));
+  const int threads = worker_thread_count(options.threads, nc);  // solves one column per cage vertex
   check_memory(layout, grid, P.rows(), nc, threads);
   Level fine = fine_level(layout);
 

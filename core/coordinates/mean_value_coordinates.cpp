@@ -14,6 +14,7 @@
 #include <immintrin.h>
 
 #include "core/base/error.h"
+#include "core/coordinates/thread_count.h"
 #include "core/geometry/mesh.h"
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled
@@ -42,19 +43,19 @@ constexpr float kEdgeOnTol = 1e-3f;
 // float rounding by the inverse ratio; they are recomputed in double.
 constexpr double kCancellationLimit = 0.5;
 constexpr double kPi = 3.14159265358979323846;
-
-int resolve_threads(int threads) {
-  if (threads > 0) return threads;
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw ? static_cast<int>(hw) : 1;
-}
+// Beyond kFarRadius diagonals from the cage centre the rays to the cage are so nearly parallel that
+// the evaluation loses ~1e-15 (R / diag)^2 relative (1e-11 at 1e2, everything at 1e5; already at 1e3
+// for a cage with a 1e-5 face). There the coordinates are continued linearly along the ray from the
+// centre through their values at kFarRadius and 2 kFarRadius diagonals: partition of unity and linear
+// precision stay exact, and the coordinates are affine along the ray up to O((diag / R)^2).
+constexpr double kFarRadius = 1e2;
 
 // Runs fn(begin, end, thread_index) over [0, n) in chunks on `threads` threads (the caller's thread is
 // index 0 and the only one that reports progress). Cancellation and worker exceptions stop all threads.
 template <class Fn>
 void parallel_chunks(Eigen::Index n, int threads, Eigen::Index chunk, const std::function<bool(double)>& progress,
                      Fn&& fn) {
-  threads = static_cast<int>(std::min<Eigen::Index>(resolve_threads(threads), std::max<Eigen::Index>(1, (n + chunk - 1) / chunk)));
+  threads = worker_thread_count(threads, (n + chunk - 1) / chunk);
   std::atomic<Eigen::Index> next{0}, done{0};
   std::atomic<bool> stop{false};
   bool cancelled = false;
@@ -127,7 +128,12 @@ bool near_plane(const Eigen::Vector3d& x, const Eigen::Vector3d p[3], const Eige
   const double dist = N.dot(x - p[0]) / len;
   if (std::abs(dist) > plane_tol) return false;
   projected_barycentric(x, p, N, b);
-  on_triangle = std::min({b[0], b[1], b[2]}) >= -kInsideTol;
+  // Inside up to kInsideTol in barycentric units, or up to plane_tol in distance (b_k |N| / |edge_k| is
+  // the signed distance from edge k's line): a thin triangle's barycentric slack is a tiny distance, and
+  // ignoring every triangle the point is next to (the ones that dominate its weights) leaves garbage.
+  on_triangle = true;
+  for (int k = 0; k < 3; ++k)
+    on_triangle = on_triangle && (b[k] >= -kInsideTol || b[k] * len >= -plane_tol * (p[(k + 1) % 3] - p[(k + 2) % 3]).norm());
   if (on_triangle) {
     double sum = 0;
     for (int k = 0; k < 3; ++k) sum += (b[k] = std::max(0.0, b[k]));
@@ -538,14 +544,28 @@ Eigen::MatrixXd mean_value_coordinates(const Eigen::MatrixXd& CV, const Eigen::M
   const Eigen::Index n = P.rows(), nc = CV.rows();
   Eigen::MatrixXd W(n, nc);
   if (winding) winding->resize(n);
-  const int nthreads = resolve_threads(threads);
+  const Eigen::Vector3d centre = 0.5 * (CV.colwise().minCoeff() + CV.colwise().maxCoeff()).transpose();
+  const double far = kFarRadius * cage.diag;
+  const int nthreads = worker_thread_count(threads, (n + 31) / 32);  // chunks of 32 points
   std::vector<Scratch> scratch(nthreads, Scratch(cage));
   parallel_chunks(n, nthreads, 32, progress, [&](Eigen::Index begin, Eigen::Index end, int tid) {
     Scratch& s = scratch[tid];
+    std::vector<double> near_row;
     for (Eigen::Index i = begin; i < end; ++i) {
       double wn = 0;
-      mvc_row_fast(cage, P.row(i).transpose(), s, wn);
-      for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = s.row[j];
+      const Eigen::Vector3d x = P.row(i).transpose(), offset = x - centre;
+      const double r = offset.norm();
+      if (r > far) {  // x = (1 - t) y1 + t y2 with y1, y2 at kFarRadius and 2 kFarRadius diagonals
+        mvc_row_fast(cage, centre + far / r * offset, s, wn);
+        near_row = s.row;
+        mvc_row_fast(cage, centre + 2 * far / r * offset, s, wn);
+        const double t = r / far - 1;
+        for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = (1 - t) * near_row[j] + t * s.row[j];
+        wn = 0;
+      } else {
+        mvc_row_fast(cage, x, s, wn);
+        for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = s.row[j];
+      }
       if (winding) (*winding)(i) = wn;
     }
   });

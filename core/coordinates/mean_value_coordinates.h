@@ -20,6 +20,9 @@ namespace cw {
 // thread with nondecreasing values in [0,1], ending with 1; when it returns false the evaluation stops
 // and cw::Error("bind cancelled") is thrown. When `winding` is non-null it receives each point's
 // generalized winding number (from the same pass; 1/2 on the cage surface).
+// Points more than 1e2 bounding-box diagonals from the cage centre, where the nearly parallel rays
+// leave no digits, get the linear continuation along the ray from the centre of the coordinates at
+// 1e2 and 2e2 diagonals (exact partition of unity and linear precision; the winding number is 0).
 Eigen::MatrixXd mean_value_coordinates(const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
                                        const Eigen::MatrixXd& P, int threads = 0,
                                        const std::function<bool(double)>& progress = {},

@@ -5,7 +5,13 @@
 
 namespace cw {
 
-Eigen::VectorXd mean_value_coordinates_2d(const Eigen::Vector2d& x, const Eigen::MatrixXd& poly) {
+namespace {
+
+// Beyond kFarRadius diagonals from the polygon's centre the evaluation loses ~1e-15 (R / diag)^2
+// relative; there the coordinates are continued linearly along the ray from the centre (see the header).
+constexpr double kFarRadius = 1e2;
+
+Eigen::VectorXd mean_value_coordinates_2d_direct(const Eigen::Vector2d& x, const Eigen::MatrixXd& poly) {
   const Eigen::Index n = poly.rows();
   Eigen::VectorXd lambda = Eigen::VectorXd::Zero(n);
   Eigen::MatrixXd s(n, 2);
@@ -43,6 +49,19 @@ Eigen::VectorXd mean_value_coordinates_2d(const Eigen::Vector2d& x, const Eigen:
   }
   lambda /= total;
   return lambda;
+}
+
+}  // namespace
+
+Eigen::VectorXd mean_value_coordinates_2d(const Eigen::Vector2d& x, const Eigen::MatrixXd& poly) {
+  const Eigen::Vector2d lo = poly.colwise().minCoeff(), hi = poly.colwise().maxCoeff(), centre = 0.5 * (lo + hi);
+  const double far = kFarRadius * (hi - lo).norm(), r = (x - centre).norm();
+  if (!(r > far)) return mean_value_coordinates_2d_direct(x, poly);
+  // x = (1 - t) y1 + t y2 with y1, y2 on the ray at kFarRadius and 2 kFarRadius diagonals.
+  const Eigen::Vector2d dir = (x - centre) / r;
+  const double t = r / far - 1;
+  return (1 - t) * mean_value_coordinates_2d_direct(centre + far * dir, poly) +
+         t * mean_value_coordinates_2d_direct(centre + 2 * far * dir, poly);
 }
 
 Eigen::MatrixXd mean_value_coordinates_2d(const Eigen::MatrixXd& P, const Cage2D& cage) {

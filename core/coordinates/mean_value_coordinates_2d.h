@@ -5,7 +5,9 @@
 // with a_i the signed angle at x in the triangle (x, v_i, v_{i+1}). tan(a/2) is evaluated in the robust
 // form 2A / (r_i r_{i+1} + D) or (r_i r_{i+1} - D) / 2A (A = signed area, D = dot product), whichever
 // has no cancellation. At a cage vertex the coordinates are the Kronecker delta; on an edge they are
-// the linear interpolation along the edge.
+// the linear interpolation along the edge. More than 1e2 bounding-box diagonals from the polygon's
+// centre, where the evaluation has no digits left, the coordinates are the linear continuation along the
+// ray from the centre of those at 1e2 and 2e2 diagonals (exact partition of unity and linear precision).
 #include <Eigen/Core>
 
 #include "core/geometry/cage_2d.h"

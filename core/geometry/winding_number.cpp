@@ -134,7 +134,11 @@ Eigen::VectorXd winding_number(const Eigen::MatrixXd& V, const Eigen::MatrixXi& 
       W(i) = sum / (4.0 * kPi);
     }
   };
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // At most the hardware threads (0 = all of them) and one per 64 points.
+  if (threads < 0) throw Error("winding number: threads must be 0 (all hardware threads) or positive, got " +
+                               std::to_string(threads));
+  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = threads > 0 ? std::min(threads, hardware) : hardware;
   threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
   std::vector<std::thread> pool;
   const Eigen::Index per = (n + threads - 1) / threads;

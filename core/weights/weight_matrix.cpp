@@ -26,7 +26,7 @@ int hardware_threads() {
 // multiply-adds cost about as much).
 template <class Fn>
 void split_rows(Eigen::Index n, double work, Fn&& fn, int max_threads = 0) {
-  int threads = work > 2e5 ? (max_threads > 0 ? max_threads : hardware_threads()) : 1;
+  int threads = work > 2e5 ? (max_threads > 0 ? std::min(max_threads, hardware_threads()) : hardware_threads()) : 1;
   threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
   if (threads <= 1) {
     fn(Eigen::Index(0), n);
@@ -180,6 +180,7 @@ WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols,
   if (rows < 0 || cols < 0)
     throw Error("weight matrix: negative size " + std::to_string(rows) + " x " + std::to_string(cols));
   if (!fill) throw Error("weight matrix: no fill function for the dense rows");
+  if (threads < 0) throw Error("weight matrix: threads must be 0 (all hardware threads) or positive");
   WeightMatrix m;
   m.sparse_ = false;
   m.D_.resize(rows, cols);  // uninitialised; fill does the first touch
