@@ -135,7 +135,7 @@ struct Limits {
   double unity = -1;   // |sum of the vertex weights - 1|
   double linear = -1;  // |W C - p| / max(diag, |p - centre|)
 };
-using LimitsFn = std::function<Limits(Group group, double offset)>;
+using LimitsFn = std::function<Limits(Group group, double offset)>;  // offset in diagonals
 
 // Worst deviation per (method, property, group), printed at the end of each test.
 class WorstTable {
@@ -194,7 +194,7 @@ void check_method(CoordMethod method, const Mesh& cage, const std::string& cage_
     table.note(name, "nonfinite", label, finite ? 0.0 : 1.0, where);
     EXPECT_TRUE(finite) << name << ' ' << where << " (" << P.row(i) << ')';
     if (!finite) continue;
-    const Limits lim = limits(g, pts.offset[s]);
+    const Limits lim = limits(g, pts.offset[s] / diag);
     if (lim.unity >= 0) {
       const double unity = std::abs(W.row(i).head(nv).sum() - 1.0);
       table.note(name, "unity", label, unity, where);
@@ -280,118 +280,91 @@ std::vector<NamedCage> cages_2d() {
   return cages;
 }
 
+// check_method over `cages` with one seeded point generator and one table named `test`.
+void check_cages(CoordMethod method, const std::vector<NamedCage>& cages, unsigned seed, const char* test,
+                 const LimitsFn& limits) {
+  WorstTable table(test);
+  std::mt19937 rng(seed);
+  for (const NamedCage& c : cages) check_method(method, c.mesh, c.name, sample_points(c.mesh, rng), limits, table);
+}
+
+// Harmonic coordinates: rows are normalised; linear precision holds up to O(h) inside (h = cell size),
+// up to the distance (+ the MVC tolerance) next to the cage (mean value blend inside, closest cage
+// point outside), and not at all far outside (clamped to the cage). Measured exception: just outside
+// the needle triangles of cut_corner_1e-5 the closest point (closest_point_triangle_barycentric) is
+// off by up to ~2e-5 diagonals, hence 1e-4 there.
+void check_harmonic(const std::vector<NamedCage>& cages, int grid, unsigned seed, const char* test) {
+  WorstTable table(test);
+  std::mt19937 rng(seed);
+  for (const NamedCage& c : cages) {
+    const double h = (c.mesh.V.colwise().maxCoeff() - c.mesh.V.colwise().minCoeff()).maxCoeff() / grid;
+    const double diag = bbox_diagonal(c.mesh.V);
+    const double near = c.name == "cut_corner_1e-5" ? 1e-4 : 1e-6;
+    check_method(CoordMethod::Harmonic, c.mesh, c.name, sample_points(c.mesh, rng, 20, 6),
+                 [&](Group g, double offset) {
+                   if (g == kFar) return Limits{1e-12, -1};
+                   if (g == kInterior) return Limits{1e-12, 1.5 * h / diag};
+                   return Limits{1e-12, offset + near};
+                 },
+                 table, grid);
+  }
+}
+
 }  // namespace
 
 TEST(CoordinateRobustness, MeanValue3D) {
   // Partition of unity and linear precision everywhere (the fast path is within ~1e-7 of the diagonal;
   // far points are continued linearly from 1e2 and 2e2 diagonals, which amplifies their rounding).
-  WorstTable table("mvc3d");
-  std::mt19937 rng(101);
-  for (const NamedCage& c : cages_3d())
-    check_method(CoordMethod::MeanValue, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [](Group g, double) { return Limits{g == kFar ? 1e-8 : 1e-9, 1e-6}; }, table);
+  check_cages(CoordMethod::MeanValue, cages_3d(), 101, "mvc3d",
+              [](Group g, double) { return Limits{g == kFar ? 1e-8 : 1e-9, 1e-6}; });
 }
 
 TEST(CoordinateRobustness, Green3D) {
   // With the exterior extension the vertex weights sum to 1 and W * controls(rest) reproduces every
   // point, inside and outside. Near the surface the closed forms lose ~5e-14 diag / distance (points
   // within 1e-6 diagonals of an edge are evaluated 2e-6 away and moved back), most next to tiny faces.
-  WorstTable table("gc3d");
-  std::mt19937 rng(102);
-  for (const NamedCage& c : cages_3d())
-    check_method(CoordMethod::Green, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [](Group g, double) {
-                   if (g == kInterior) return Limits{1e-10, 1e-10};
-                   return g == kFar ? Limits{1e-7, 1e-9} : Limits{1e-6, 1e-6};
-                 },
-                 table);
+  check_cages(CoordMethod::Green, cages_3d(), 102, "gc3d",
+              [](Group g, double) {
+                if (g == kInterior) return Limits{1e-10, 1e-10};
+                return g == kFar ? Limits{1e-7, 1e-9} : Limits{1e-6, 1e-6};
+              });
 }
 
-TEST(CoordinateRobustness, Harmonic3D) {
-  // Rows are normalised; linear precision holds up to O(h) inside (h = cell size), up to the distance
-  // (+ the MVC tolerance) next to the cage (mean value blend inside, closest cage point outside), and
-  // not at all far outside (clamped to the cage). Measured exception: just outside the needle triangles
-  // of cut_corner_1e-5 the closest point (closest_point_triangle_barycentric) is off by up to ~2e-5
-  // diagonals, hence 1e-4 there.
-  WorstTable table("hc3d");
-  std::mt19937 rng(103);
-  const int grid = 16;
-  for (const NamedCage& c : cages_3d()) {
-    const double h = (c.mesh.V.colwise().maxCoeff() - c.mesh.V.colwise().minCoeff()).maxCoeff() / grid;
-    const double diag = bbox_diagonal(c.mesh.V);
-    check_method(CoordMethod::Harmonic, c.mesh, c.name, sample_points(c.mesh, rng, 20, 6),
-                 [&](Group g, double offset) {
-                   if (g == kFar) return Limits{1e-12, -1};
-                   if (g == kInterior) return Limits{1e-12, 1.5 * h / diag};
-                   return Limits{1e-12, (offset + (c.name == "cut_corner_1e-5" ? 1e-4 : 1e-6) * diag) / diag};
-                 },
-                 table, grid);
-  }
-}
+TEST(CoordinateRobustness, Harmonic3D) { check_harmonic(cages_3d(), 16, 103, "hc3d"); }
 
 TEST(CoordinateRobustness, MeanValue2D) {
-  WorstTable table("mvc2d");
-  std::mt19937 rng(104);
-  for (const NamedCage& c : cages_2d())
-    check_method(CoordMethod::MeanValue2D, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [](Group g, double) { return g == kFar ? Limits{1e-5, 1e-6} : Limits{1e-12, 1e-9}; }, table);
+  // Far points are continued linearly from 1e2 and 2e2 diagonals; the 1e-4 sliver amplifies their
+  // rounding most.
+  check_cages(CoordMethod::MeanValue2D, cages_2d(), 104, "mvc2d",
+              [](Group g, double) { return g == kFar ? Limits{1e-5, 1e-6} : Limits{1e-12, 1e-9}; });
 }
 
 TEST(CoordinateRobustness, Green2D) {
   // Exact cage vertices are evaluated 2e-6 diagonals inside and moved back; far outside the sum of phi
   // keeps the rounding of the exterior extension's large terms.
-  WorstTable table("gc2d");
-  std::mt19937 rng(105);
-  for (const NamedCage& c : cages_2d())
-    check_method(CoordMethod::Green, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [](Group g, double) { return Limits{g == kFar ? 1e-6 : 1e-12, 1e-12}; }, table);
+  check_cages(CoordMethod::Green, cages_2d(), 105, "gc2d",
+              [](Group g, double) { return Limits{g == kFar ? 1e-6 : 1e-12, 1e-12}; });
 }
 
-TEST(CoordinateRobustness, Harmonic2D) {
-  WorstTable table("hc2d");
-  std::mt19937 rng(106);
-  const int grid = 32;
-  for (const NamedCage& c : cages_2d()) {
-    const double h = (c.mesh.V.colwise().maxCoeff() - c.mesh.V.colwise().minCoeff()).maxCoeff() / grid;
-    const double diag = bbox_diagonal(c.mesh.V);
-    check_method(CoordMethod::Harmonic, c.mesh, c.name, sample_points(c.mesh, rng, 20, 6),
-                 [&](Group g, double offset) {
-                   if (g == kFar) return Limits{1e-12, -1};
-                   if (g == kInterior) return Limits{1e-12, 1.5 * h / diag};
-                   return Limits{1e-12, (offset + 1e-6 * diag) / diag};
-                 },
-                 table, grid);
-  }
-}
+TEST(CoordinateRobustness, Harmonic2D) { check_harmonic(cages_2d(), 32, 106, "hc2d"); }
 
 TEST(CoordinateRobustness, BarycentricPolygon) {
   // Piecewise linear over the ear-clipped polygon: exact inside and on it; outside, the closest
   // boundary point's coordinates (so off by at most the distance), far away no linear precision.
-  WorstTable table("bary2d");
-  std::mt19937 rng(107);
-  for (const NamedCage& c : cages_2d()) {
-    const double diag = bbox_diagonal(c.mesh.V);
-    check_method(CoordMethod::Barycentric, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [&](Group g, double offset) {
-                   if (g == kFar) return Limits{1e-12, -1};
-                   return Limits{1e-12, (offset + 1e-12 * diag) / diag};
-                 },
-                 table);
-  }
+  check_cages(CoordMethod::Barycentric, cages_2d(), 107, "bary2d", [](Group g, double offset) {
+    return g == kFar ? Limits{1e-12, -1} : Limits{1e-12, offset + 1e-12};
+  });
 }
 
 TEST(CoordinateRobustness, BarycentricTriangle) {
   // A single triangle: affine everywhere (extrapolated outside), so both properties hold everywhere.
-  WorstTable table("bary_tri");
-  std::mt19937 rng(108);
   using V2 = Eigen::Vector2d;
   const std::vector<NamedCage> triangles = {
       {"triangle~1", perturbed(cw_test::polygon_cage({V2(0, 0), V2(1, 0), V2(0, 1)}, 0.25), 0.15, 1)},
       {"sliver_1e-5", cw_test::polygon_cage({V2(0, 0), V2(1, 0), V2(0.5, 1e-5)}, 0.25)},
       {"needle", cw_test::polygon_cage({V2(0, 0), V2(1, 0), V2(1 - 1e-5, 1e-5)}, 0.25)}};
-  for (const NamedCage& c : triangles)
-    check_method(CoordMethod::Barycentric, c.mesh, c.name, sample_points(c.mesh, rng),
-                 [](Group g, double) { return Limits{1e-12, g == kFar ? 1e-10 : 1e-12}; }, table);
+  check_cages(CoordMethod::Barycentric, triangles, 108, "bary_tri",
+              [](Group g, double) { return Limits{1e-12, g == kFar ? 1e-10 : 1e-12}; });
 }
 
 namespace {
