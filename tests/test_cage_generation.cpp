@@ -79,19 +79,24 @@ void expect_valid_cage(const Mesh& mesh, const Mesh& cage, const CageGenerationR
 
 }  // namespace
 
-TEST(CageGeneration, EveryGuaranteeHoldsOnEveryTestShape) {
-  for (auto& [name, mesh] : assets::cage_test_shapes()) {
-    CageGenerationReport report;
-    Mesh cage;
-    try {
-      cage = generate_cage(mesh, {}, &report);
-    } catch (const Error& e) {
-      ADD_FAILURE() << name << ": " << e.what();
-      continue;
-    }
-    expect_valid_cage(mesh, cage, report, 300, name);
+// One test per shape, so they run in parallel and each stays well inside the time limit under ASan.
+class EveryTestShape : public ::testing::TestWithParam<int> {};
+
+TEST_P(EveryTestShape, EveryGuaranteeHolds) {
+  static const auto shapes = assets::cage_test_shapes();
+  ASSERT_EQ(shapes.size(), 10u);
+  const auto& [name, mesh] = shapes[size_t(GetParam())];
+  CageGenerationReport report;
+  Mesh cage;
+  try {
+    cage = generate_cage(mesh, {}, &report);
+  } catch (const Error& e) {
+    FAIL() << name << ": " << e.what();
   }
+  expect_valid_cage(mesh, cage, report, 300, name);
 }
+
+INSTANTIATE_TEST_SUITE_P(CageGeneration, EveryTestShape, ::testing::Range(0, 10));
 
 TEST(CageGeneration, BundledAssetsAreCagedTighterThanTheHandMadeCage) {
   for (const char* name : {"creature.obj", "bar.obj"}) {
