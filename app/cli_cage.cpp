@@ -70,9 +70,10 @@ CageArgs parse_args(int argc, char** argv) {
     else if (arg == "-o" || arg == "--output") a.output = take();
     else if (arg == "--faces") a.options.max_triangles = parse_int(arg, take(), 4);
     else if (arg == "--offset") {
-      a.options.offset = parse_double(arg, take());
+      const std::string text = take();
+      a.options.offset = parse_double(arg, text);
       if (!(a.options.offset > 0 && a.options.offset <= 1))
-        throw Error(arg, "expects a fraction of the diagonal in (0, 1], got '" + value + "'");
+        throw Error(arg, "expects a fraction of the diagonal in (0, 1], got '" + text + "'");
     } else if (arg == "--symmetry") a.options.symmetry = parse_symmetry(take());
     else if (arg == "--quiet" || arg == "-q") a.quiet = true;
     else if (arg.size() > 1 && arg[0] == '-') throw Error(arg, "unknown option (see cagewarp cage --help)");

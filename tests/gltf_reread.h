@@ -1,10 +1,14 @@
 #pragma once
-// Reading back what cagewarp wrote: a glTF/GLB file through tinygltf, an accessor's elements as
-// doubles, and the Khronos validator's report, for the tests that re-evaluate exported files.
+// Reading back what cagewarp wrote: a glTF/GLB file through tinygltf (images decoded, or kept as their
+// encoded bytes), an accessor's elements as doubles, and the Khronos validator's report (tests/
+// validate_gltf.js over build/node, installed by .ci/install-deps.sh), for the tests that check
+// exported files.
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -20,14 +24,44 @@ inline CommandResult validate_gltf(const std::vector<std::string>& files) {
   return run_command(cmd);
 }
 
-inline tinygltf::Model load_gltf(const std::string& path) {
+struct ValidatorReport {
+  int errors = -1, warnings = -1;  // -1: the validator did not run
+  std::string output;
+};
+
+// One file's errors and warnings; a missing node or validator gives -1 and says how to install it,
+// so a test asserting 0 errors fails instead of skipping.
+inline ValidatorReport validator_report(const std::string& file) {
+  const std::filesystem::path source = CAGEWARP_SOURCE_DIR;
+  ValidatorReport report;
+  if (!std::filesystem::exists(source / "build" / "node" / "node_modules" / "gltf-validator" / "package.json")) {
+    report.output = "the Khronos glTF validator is missing in build/node (run .ci/install-deps.sh)";
+    return report;
+  }
+  const CommandResult r = run_command("CAGEWARP_NODE_DIR='" + (source / "build" / "node").string() + "' node '" +
+                                      (source / "tests" / "validate_gltf.js").string() + "' '" + file + "'");
+  report.output = r.output;
+  if (std::sscanf(r.output.c_str(), "errors: %d warnings: %d", &report.errors, &report.warnings) != 2)
+    report.errors = report.warnings = -1;
+  return report;
+}
+
+// Image loader that keeps the encoded bytes (to compare embedded files byte for byte).
+inline bool keep_encoded_image(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                               const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  return true;
+}
+
+inline tinygltf::Model load_gltf(const std::string& path, bool encoded_images = false) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  if (encoded_images) loader.SetImageLoader(keep_encoded_image, nullptr);
   std::string err, warn;
   const bool ok = path.size() > 4 && path.substr(path.size() - 4) == ".glb"
                       ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
                       : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-  EXPECT_TRUE(ok) << err;
+  EXPECT_TRUE(ok) << path << ": " << err;
   return model;
 }
 

@@ -13,7 +13,7 @@
 #include "core/io/mtl_io.h"
 #include "core/io/obj_io.h"
 #include "tests/gltf_fixtures.h"
-#include "tests/gltf_checks.h"
+#include "tests/gltf_reread.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
@@ -43,7 +43,7 @@ const tinygltf::Material* material_named(const tinygltf::Model& m, const std::st
 }
 
 void expect_clean(const std::string& file) {
-  const cw_test::ValidatorReport report = cw_test::validate_gltf(file);
+  const cw_test::ValidatorReport report = cw_test::validator_report(file);
   EXPECT_EQ(report.errors, 0) << file << "\n" << report.output;
   EXPECT_EQ(report.warnings, 0) << file << "\n" << report.output;
 }
@@ -92,7 +92,7 @@ TEST_F(ObjMaterials, TexturedObjBecomesAValidGlbWithTheTextureAndUvs) {
   // The PNG is in the GLB byte for byte, as the image of the painted material's base colour texture.
   const std::string glb = cw_test::read_text(out);
   EXPECT_NE(glb.find(std::string(png.begin(), png.end())), std::string::npos);
-  const tinygltf::Model m = cw_test::load_model(out);
+  const tinygltf::Model m = cw_test::load_gltf(out, true);
   ASSERT_EQ(m.images.size(), 1u);
   const tinygltf::BufferView& view = m.bufferViews.at(static_cast<size_t>(m.images[0].bufferView));
   EXPECT_EQ(std::vector<uint8_t>(m.buffers[0].data.begin() + static_cast<long>(view.byteOffset),
@@ -134,9 +134,9 @@ TEST_F(ObjMaterials, TexturedObjBecomesAValidGlbWithTheTextureAndUvs) {
   ASSERT_EQ(m.meshes.size(), 1u);
   EXPECT_EQ(m.meshes[0].primitives.size(), 2u);
   for (const auto& prim : m.meshes[0].primitives) {
-    const std::vector<double> pos = cw_test::accessor_values(m, prim.attributes.at("POSITION"));
-    const std::vector<double> uv = cw_test::accessor_values(m, prim.attributes.at("TEXCOORD_0"));
-    for (double index : cw_test::accessor_values(m, prim.indices)) {
+    const std::vector<double> pos = cw_test::read_accessor(m, prim.attributes.at("POSITION"));
+    const std::vector<double> uv = cw_test::read_accessor(m, prim.attributes.at("TEXCOORD_0"));
+    for (double index : cw_test::read_accessor(m, prim.indices)) {
       const size_t i = static_cast<size_t>(index);
       got.insert(key(m.materials.at(static_cast<size_t>(prim.material)).name, pos[3 * i], pos[3 * i + 1], pos[3 * i + 2],
                      uv[2 * i], uv[2 * i + 1]));
@@ -151,7 +151,7 @@ TEST_F(ObjMaterials, ObjWithoutMtlGetsAPlainNonMetallicMaterial) {
   const cw_test::CommandResult r = deform(path("plain.obj"), out);
   ASSERT_EQ(r.status, 0) << r.output;
   expect_clean(out);
-  const tinygltf::Model m = cw_test::load_model(out);
+  const tinygltf::Model m = cw_test::load_gltf(out, true);
   ASSERT_EQ(m.materials.size(), 1u);
   const auto& pbr = m.materials[0].pbrMetallicRoughness;
   EXPECT_DOUBLE_EQ(pbr.metallicFactor, 0.0);
@@ -172,7 +172,7 @@ TEST_F(ObjMaterials, GltfPrimitivesWithoutMaterialGetTheDefault) {
   Mesh mesh = load_mesh(in);
   mesh.V.array() += 0.1;
   save_mesh(path("scene.glb"), mesh);
-  const tinygltf::Model m = cw_test::load_model(path("scene.glb"));
+  const tinygltf::Model m = cw_test::load_gltf(path("scene.glb"), true);
   ASSERT_EQ(m.materials.size(), 1u);
   EXPECT_DOUBLE_EQ(m.materials[0].pbrMetallicRoughness.metallicFactor, 0.0);
   for (const auto& gm : m.meshes)
@@ -188,7 +188,7 @@ TEST_F(ObjMaterials, MissingTextureIsAWarningAndTheExportGoesOnUntextured) {
   EXPECT_NE(r.output.find("checker.png"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("untextured"), std::string::npos) << r.output;
   expect_clean(out);
-  const tinygltf::Model m = cw_test::load_model(out);
+  const tinygltf::Model m = cw_test::load_gltf(out, true);
   EXPECT_TRUE(m.images.empty());
   EXPECT_TRUE(m.textures.empty());
   const tinygltf::Material* painted = material_named(m, "painted");

@@ -15,7 +15,7 @@
 #include "core/io/mesh_io.h"
 #include "core/io/obj_io.h"
 #include "tests/gltf_fixtures.h"
-#include "tests/gltf_checks.h"
+#include "tests/gltf_reread.h"
 #include "tests/test_util.h"
 
 namespace fs = std::filesystem;
@@ -23,8 +23,7 @@ using namespace cw;
 
 namespace {
 
-using cw_test::accessor_values;
-using cw_test::load_model;
+using cw_test::read_accessor;
 
 constexpr int kRings = 9;  // bar cross-sections at x = 0, 0.25, ..., 2
 constexpr double kHalf = 0.25;
@@ -150,7 +149,7 @@ Posed pose_model(const tinygltf::Model& m, int key) {
   if (key >= 0)
     for (const auto& ch : m.animations.at(0).channels) {
       const auto& sampler = m.animations[0].samplers.at(static_cast<size_t>(ch.sampler));
-      const std::vector<double> out = accessor_values(m, sampler.output);
+      const std::vector<double> out = read_accessor(m, sampler.output);
       const size_t n = ch.target_path == "rotation" ? 4 : 3;
       std::vector<double> value(out.begin() + static_cast<long>(n * key), out.begin() + static_cast<long>(n * key + n));
       (ch.target_path == "rotation" ? rotation : translation)[ch.target_node] = value;
@@ -167,11 +166,11 @@ Posed pose_model(const tinygltf::Model& m, int key) {
   };
   for (int root : m.scenes.at(0).nodes) visit(root, Eigen::Matrix4d::Identity());
   const tinygltf::Skin& skin = m.skins.at(0);
-  const std::vector<double> ibm = accessor_values(m, skin.inverseBindMatrices);
+  const std::vector<double> ibm = read_accessor(m, skin.inverseBindMatrices);
   const tinygltf::Primitive& prim = m.meshes.at(0).primitives.at(0);
-  const std::vector<double> p = accessor_values(m, prim.attributes.at("POSITION"));
-  const std::vector<double> j = accessor_values(m, prim.attributes.at("JOINTS_0"));
-  const std::vector<double> w = accessor_values(m, prim.attributes.at("WEIGHTS_0"));
+  const std::vector<double> p = read_accessor(m, prim.attributes.at("POSITION"));
+  const std::vector<double> j = read_accessor(m, prim.attributes.at("JOINTS_0"));
+  const std::vector<double> w = read_accessor(m, prim.attributes.at("WEIGHTS_0"));
   posed.V.resize(static_cast<Eigen::Index>(p.size() / 3), 3);
   for (Eigen::Index i = 0; i < posed.V.rows(); ++i) {
     Eigen::Vector4d sum = Eigen::Vector4d::Zero();
@@ -266,20 +265,20 @@ TEST_F(SkinnedGltf, DeformKeepsTheSkinAndTheAnimationDrivesTheDeformedMesh) {
   const std::string out = path("out.glb");
   const cw_test::CommandResult r = deform(in, out);
   ASSERT_EQ(r.status, 0) << r.output;
-  const cw_test::ValidatorReport report = cw_test::validate_gltf(out);
+  const cw_test::ValidatorReport report = cw_test::validator_report(out);
   EXPECT_EQ(report.errors, 0) << report.output;
   EXPECT_EQ(report.warnings, 0) << report.output;
 
   const Eigen::MatrixXd expected = cage_deformation(bar.bind_positions());
   expect_near(load_mesh(out).V, expected, 1e-5, "deformed bind pose");
-  const tinygltf::Model src = load_model(in), m = load_model(out);
+  const tinygltf::Model src = cw_test::load_gltf(in, true), m = cw_test::load_gltf(out, true);
   ASSERT_EQ(m.skins.size(), 1u);
   EXPECT_EQ(m.skins[0].joints, bar.skin_joints);
-  EXPECT_EQ(accessor_values(m, m.skins[0].inverseBindMatrices), accessor_values(src, src.skins[0].inverseBindMatrices));
+  EXPECT_EQ(read_accessor(m, m.skins[0].inverseBindMatrices), read_accessor(src, src.skins[0].inverseBindMatrices));
   const auto& prim = m.meshes.at(0).primitives.at(0);
   const auto& src_prim = src.meshes.at(0).primitives.at(0);
   for (const char* name : {"JOINTS_0", "WEIGHTS_0"})
-    EXPECT_EQ(accessor_values(m, prim.attributes.at(name)), accessor_values(src, src_prim.attributes.at(name))) << name;
+    EXPECT_EQ(read_accessor(m, prim.attributes.at(name)), read_accessor(src, src_prim.attributes.at(name))) << name;
   ASSERT_EQ(m.animations.size(), 1u);
   EXPECT_EQ(m.animations[0].channels.size(), 2u);
   EXPECT_GE(prim.material, 0);  // the default material
@@ -303,7 +302,7 @@ TEST_F(SkinnedGltf, MoveJointsCarriesTheJointsWithTheCage) {
   const std::string out = path("moved.glb");
   const cw_test::CommandResult r = deform(in, out, "--move-joints");
   ASSERT_EQ(r.status, 0) << r.output;
-  const cw_test::ValidatorReport report = cw_test::validate_gltf(out);
+  const cw_test::ValidatorReport report = cw_test::validator_report(out);
   EXPECT_EQ(report.errors, 0) << report.output;
   EXPECT_EQ(report.warnings, 0) << report.output;
 
@@ -315,8 +314,8 @@ TEST_F(SkinnedGltf, MoveJointsCarriesTheJointsWithTheCage) {
   expect_near(skin_joint_positions(moved), joints, 1e-5, "joint bind positions");
   EXPECT_GT((joints.row(2) - skin_joint_positions(original).row(2)).norm(), 0.3);  // the tip joint did move
 
-  const tinygltf::Model m = load_model(out);
-  const std::vector<double> ibm = accessor_values(m, m.skins.at(0).inverseBindMatrices);
+  const tinygltf::Model m = cw_test::load_gltf(out, true);
+  const std::vector<double> ibm = read_accessor(m, m.skins.at(0).inverseBindMatrices);
   for (int j = 0; j < 3; ++j) {  // rotation part kept
     Eigen::Matrix4d inverse_bind;
     for (int c = 0; c < 4; ++c)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/base/error.h"
+#include "core/base/thread_count.h"
 
 namespace cw {
 namespace {
@@ -249,8 +250,7 @@ SkinInfluences fit_skin_weights(const Eigen::MatrixXd& W, const SkinFitData& dat
   out.joints = Eigen::MatrixXi::Zero(W.rows(), K);
   out.weights = Eigen::MatrixXf::Zero(W.rows(), K);
   const Eigen::Index n = W.rows();
-  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = static_cast<int>(std::clamp<Eigen::Index>(threads, 1, std::max<Eigen::Index>(1, n / 256)));
+  const int threads = worker_thread_count(std::max(0, options.threads), n / 256);
   // Vertices are interleaved over the threads (neighbouring rows cost alike); every row is
   // independent, so the result does not depend on the thread count.
   std::vector<std::thread> workers;

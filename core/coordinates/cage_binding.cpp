@@ -10,7 +10,7 @@
 #include "core/coordinates/harmonic_coordinates.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
-#include "core/coordinates/thread_count.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/winding_number.h"
 
 namespace cw {

@@ -2,7 +2,7 @@
 
 #include "core/coordinates/barycentric_coordinates.h"
 #include "core/base/error.h"
-#include "core/coordinates/thread_count.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/mesh.h"  // bbox_diagonal
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled

@@ -20,7 +20,7 @@
 #include "core/base/error.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
-#include "core/coordinates/thread_count.h"
+#include "core/base/thread_count.h"
 #include "core/base/resources.h"
 #include "core/geometry/winding_number.h"
 

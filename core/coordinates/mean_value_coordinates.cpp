@@ -14,7 +14,7 @@
 #include <immintrin.h>
 
 #include "core/base/error.h"
-#include "core/coordinates/thread_count.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/mesh.h"
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled

@@ -5,11 +5,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <thread>
 #include <limits>
 #include <unordered_map>
 
 #include "core/base/error.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/cage_validation.h"
 #include "core/geometry/closest_point.h"
 #include "core/geometry/convex_hull.h"
@@ -179,18 +179,6 @@ Eigen::MatrixXd tighten(const OffsetSurface& surface, const Eigen::MatrixXd& sam
   return V;
 }
 
-template <class Fn>
-void parallel_for(Eigen::Index count, Fn&& fn) {
-  const int threads = int(std::clamp<Eigen::Index>(std::thread::hardware_concurrency(), 1, 8));
-  if (threads == 1 || count < 256) {
-    fn(Eigen::Index(0), count, 0);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back([&, t] { fn(count * t / threads, count * (t + 1) / threads, t); });
-  for (auto& th : pool) th.join();
-}
-
 }  // namespace
 
 int detect_mirror_axis(const Mesh& mesh, double tolerance) {
@@ -240,7 +228,7 @@ Eigen::VectorXd distances_to_surface(const Eigen::MatrixXd& points, const Eigen:
       for (int y = a.y(); y <= b.y(); ++y)
         for (int x = a.x(); x <= b.x(); ++x) bins[size_t((z * dims.y() + y) * dims.x() + x)].push_back(int(t));
   }
-  parallel_for(points.rows(), [&](Eigen::Index begin, Eigen::Index end, int) {
+  parallel_ranges(points.rows(), 0, 256, [&](Eigen::Index begin, Eigen::Index end, int) {
     for (Eigen::Index i = begin; i < end; ++i) {
       const Vec3 p = points.row(i).transpose();
       const Eigen::Vector3i g = cell_of(p);

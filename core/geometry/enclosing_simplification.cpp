@@ -556,12 +556,12 @@ class Simplifier {
     for (const auto& [cost, p] : candidates(u, v)) {
       (void)cost;
       if (!shape_ok(old, u, v, p)) continue;
-      undo_ = Undo();
-      collapse(u, v, p, undo_);
+      Undo undo;
+      collapse(u, v, p, undo);
       const std::vector<Vec3> moved_to = {p, paired ? mirror(p) : p};
       bool ok = true;
       if (paired) {
-        if (topology_allows(mu, mv)) collapse(mu, mv, moved_to[1], undo_);
+        if (topology_allows(mu, mv)) collapse(mu, mv, moved_to[1], undo);
         else ok = false;
       }
       std::vector<int> changed;
@@ -578,7 +578,7 @@ class Simplifier {
              intersection_free(changed);
       }
       if (!ok) {
-        rollback(undo_);
+        rollback(undo);
         continue;
       }
       commit(u, mu, changed);
@@ -635,7 +635,6 @@ class Simplifier {
   std::vector<std::array<int, 3>> faces_;
   std::vector<char> face_alive_, vertex_alive_;
   std::vector<int> stamp_;
-  Undo undo_;
   std::vector<std::vector<int>> vf_, rejected_;
   std::vector<Eigen::Matrix4d, Eigen::aligned_allocator<Eigen::Matrix4d>> Q_;
   std::vector<Box> boxes_;

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <thread>
 
 #include "core/base/error.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/marching_tetrahedra.h"
 
 namespace cw {
@@ -48,25 +48,12 @@ void distance_transform_line(const float* f, int n, float* out, std::vector<int>
   }
 }
 
-template <class Fn>
-void parallel_lines(int64_t count, Fn&& fn) {
-  const int threads = int(std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 8));
-  if (threads == 1 || count < 64) {
-    fn(int64_t(0), count);
-    return;
-  }
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&, t] { fn(count * t / threads, count * (t + 1) / threads); });
-  for (auto& th : pool) th.join();
-}
-
 }  // namespace
 
 void squared_distance_transform(std::vector<float>& f, int nx, int ny, int nz) {
   const int64_t sx = 1, sy = nx, sz = int64_t(nx) * ny;
   auto pass = [&](int n, int64_t stride, int64_t lines, auto&& line_start) {
-    parallel_lines(lines, [&](int64_t begin, int64_t end) {
+    parallel_ranges(lines, 0, 64, [&](int64_t begin, int64_t end, int) {
       std::vector<float> in(static_cast<size_t>(n)), out(static_cast<size_t>(n));
       std::vector<int> v;
       std::vector<double> z;

@@ -10,6 +10,7 @@
 #include <immintrin.h>  // declares the SSE/AVX builtins used by the kernel
 
 #include "core/base/error.h"
+#include "core/base/thread_count.h"
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled
 
@@ -135,11 +136,7 @@ Eigen::VectorXd winding_number(const Eigen::MatrixXd& V, const Eigen::MatrixXi& 
     }
   };
   // At most the hardware threads (0 = all of them) and one per 64 points.
-  if (threads < 0) throw Error("winding number: threads must be 0 (all hardware threads) or positive, got " +
-                               std::to_string(threads));
-  const int hardware = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = threads > 0 ? std::min(threads, hardware) : hardware;
-  threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
+  threads = worker_thread_count(threads, n / 64);
   std::vector<std::thread> pool;
   const Eigen::Index per = (n + threads - 1) / threads;
   for (int t = 1; t < threads; ++t) pool.emplace_back(range, std::min(n, t * per), std::min(n, (t + 1) * per));

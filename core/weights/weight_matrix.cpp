@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "core/base/error.h"
+#include "core/base/thread_count.h"
 #include "core/weights/huge_pages.h"
 
 // SIMD helpers pass 32-byte vectors between always-inlined functions (see mean_value_coordinates.cpp).
@@ -16,18 +17,12 @@
 namespace cw {
 namespace {
 
-int hardware_threads() {
-  const unsigned hw = std::thread::hardware_concurrency();
-  return hw ? static_cast<int>(hw) : 1;
-}
-
 // Runs fn(begin, end) over [0, n) split evenly over `max_threads` threads (0 = the hardware threads)
 // when the work is big enough to amortise starting them (a thread start costs ~20 us; 1e5
 // multiply-adds cost about as much).
 template <class Fn>
 void split_rows(Eigen::Index n, double work, Fn&& fn, int max_threads = 0) {
-  int threads = work > 2e5 ? (max_threads > 0 ? std::min(max_threads, hardware_threads()) : hardware_threads()) : 1;
-  threads = static_cast<int>(std::min<Eigen::Index>(threads, std::max<Eigen::Index>(1, n / 64)));
+  const int threads = work > 2e5 ? worker_thread_count(max_threads, n / 64) : 1;
   if (threads <= 1) {
     fn(Eigen::Index(0), n);
     return;
