@@ -19,17 +19,22 @@ endif()
 option(CAGEWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CAGEWARP_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(CAGEWARP_TESTS "Build the GoogleTest suites in tests/" ON)
-# libFuzzer targets (tests/fuzz/fuzz_*.cpp, clang only): every library gets coverage instrumentation
-# (fuzzer-no-link) and ASan/UBSan; the fuzz executables link libFuzzer's driver. Ordinary tests built in
-# this configuration are sanitizer tests (the instrumentation's callbacks default to no-ops there).
+# libFuzzer targets (tests/fuzz/fuzz_*.cpp, clang only): the whole tree gets ASan/UBSan, and the code that reads
+# input (FUZZ_GUIDED_SOURCES below) also gets libFuzzer's coverage instrumentation (fuzzer-no-link); the fuzz
+# executables link libFuzzer's driver. Ordinary tests built in this configuration are the sanitizer tests.
+# Coverage stays off the numerical code: its comparison hooks made the cage-generation tests 3-4x slower.
 option(CAGEWARP_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; implies sanitizers)" OFF)
 if(CAGEWARP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CAGEWARP_FUZZ needs clang (libFuzzer): use the 'fuzz' preset or -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  file(GLOB FUZZ_GUIDED_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/io/*.cpp ${CMAKE_SOURCE_DIR}/core/scene/*.cpp)
+  list(APPEND FUZZ_GUIDED_SOURCES ${CMAKE_SOURCE_DIR}/core/deformers/deformer_stack.cpp
+       ${CMAKE_SOURCE_DIR}/core/animation/timeline.cpp ${CMAKE_SOURCE_DIR}/core/animation/keyframe_track.cpp
+       ${CMAKE_SOURCE_DIR}/app/script.cpp ${CMAKE_SOURCE_DIR}/app/cli_arguments.cpp ${CMAKE_SOURCE_DIR}/app/cli_options.cpp)
+  set_source_files_properties(${FUZZ_GUIDED_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
 elseif(CAGEWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -60,8 +65,10 @@ target_include_directories(cagewarp_core PUBLIC ${CMAKE_SOURCE_DIR})
 set_source_files_properties(${CMAKE_SOURCE_DIR}/core/base/resources.cpp PROPERTIES
                             COMPILE_DEFINITIONS ${CAGEWARP_SOURCE_DIR_DEFINE})
 target_compile_options(cagewarp_core PRIVATE -Wall -Wextra -march=x86-64-v2)
-target_precompile_headers(cagewarp_core PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <functional>
-                          <string> <thread> <vector>)
+# Third-party headers nearly every source includes (through core's headers), precompiled once per library:
+# parsing Eigen and JSON was most of each file's compile time.
+set(CAGEWARP_PCH_HEADERS <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <functional> <string> <thread> <vector>)
+target_precompile_headers(cagewarp_core PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
                                      PRIVATE TinyGLTF::TinyGLTF)
 
@@ -94,6 +101,7 @@ file(GLOB TRANSFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/transform/
 list(APPEND EDITOR_MODEL_SOURCES ${TRANSFORM_SOURCES})
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
 target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
+target_precompile_headers(cagewarp_editor_model PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
 # The batch commands' option parsers, a library so the CLI fuzz target calls them without the commands.
 set(CLI_ARGUMENTS_SOURCES ${CMAKE_SOURCE_DIR}/app/cli_options.cpp ${CMAKE_SOURCE_DIR}/app/cli_arguments.cpp)
@@ -104,6 +112,7 @@ file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SO
 list(REMOVE_ITEM APP_SOURCES ${EDITOR_MODEL_SOURCES} ${CLI_ARGUMENTS_SOURCES})
 add_executable(cagewarp ${APP_SOURCES})
 target_compile_options(cagewarp PRIVATE -Wall -Wextra)
+target_precompile_headers(cagewarp PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_core)
 if(TARGET cagewarp_render)
   target_link_libraries(cagewarp PRIVATE cagewarp_render PkgConfig::IMGUI)
@@ -116,11 +125,13 @@ file(GLOB ASSETGEN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/assets/generato
 list(FILTER ASSETGEN_SOURCES EXCLUDE REGEX "make_assets\\.cpp$")
 add_library(cagewarp_assetgen STATIC ${ASSETGEN_SOURCES})
 target_compile_options(cagewarp_assetgen PRIVATE -Wall -Wextra)
+target_precompile_headers(cagewarp_assetgen PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp_assetgen PUBLIC cagewarp_core)
 add_executable(make_assets ${CMAKE_SOURCE_DIR}/assets/generator/make_assets.cpp)
 target_link_libraries(make_assets PRIVATE cagewarp_assetgen)
 
-# ---- tests: one GoogleTest executable per tests/test_*.cpp ----
+# ---- tests: one GoogleTest executable per area, test_<area> from tests/<area>/test_*.cpp ----
+# One executable per area, not per file: each link pulls in every library, so fewer links build faster.
 # Every test is compiled with the same settings, so they share one precompiled header (GoogleTest, Eigen,
 # JSON, tinygltf): the headers are parsed once per build instead of once per test.
 enable_testing()
@@ -131,28 +142,32 @@ function(cagewarp_test_settings target)
     target_link_libraries(${target} PRIVATE cagewarp_render)
   endif()
   target_compile_definitions(${target} PRIVATE ${CAGEWARP_SOURCE_DIR_DEFINE} CAGEWARP_BINARY="$<TARGET_FILE:cagewarp>"
-                                                 CAGEWARP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+                                                 CAGEWARP_BUILD_DIR="${CMAKE_BINARY_DIR}"
+                                                 CAGEWARP_MAKE_ASSETS="$<TARGET_FILE:make_assets>")
 endfunction()
-set(TEST_SOURCES "")
+set(TEST_AREAS "")
 if(CAGEWARP_TESTS)
-  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+  file(GLOB TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_SOURCE_DIR}/tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*)
+  list(FILTER TEST_AREAS EXCLUDE REGEX "^(bench|fuzz|golden)$")
+  file(GLOB stray_tests ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+  if(stray_tests)
+    message(FATAL_ERROR "tests must live in an area folder, tests/<area>/test_*.cpp; move: ${stray_tests}")
+  endif()
   add_library(cagewarp_test_pch OBJECT ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.cpp)
   cagewarp_test_settings(cagewarp_test_pch)
   target_precompile_headers(cagewarp_test_pch PRIVATE ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.h)
 endif()
-foreach(src ${TEST_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  cagewarp_test_settings(${name})
-  target_precompile_headers(${name} REUSE_FROM cagewarp_test_pch)
-  add_dependencies(${name} cagewarp)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+foreach(area ${TEST_AREAS})
+  file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/test_*.cpp)
+  if(NOT area_sources)
+    continue()  # a plain file or a folder without tests
+  endif()
+  add_executable(test_${area} ${area_sources})
+  cagewarp_test_settings(test_${area})
+  target_precompile_headers(test_${area} REUSE_FROM cagewarp_test_pch)
+  add_dependencies(test_${area} cagewarp make_assets)  # tests run the real program and the asset generator
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
-# test_assets regenerates the bundled scene and compares it with the committed files
-if(TARGET make_assets AND TARGET test_assets)
-  add_dependencies(test_assets make_assets)
-  target_compile_definitions(test_assets PRIVATE CAGEWARP_MAKE_ASSETS="$<TARGET_FILE:make_assets>")
-endif()
 
 # ---- fuzz targets: one libFuzzer executable per tests/fuzz/fuzz_*.cpp (make fuzz / make test-fuzz) ----
 if(CAGEWARP_FUZZ)

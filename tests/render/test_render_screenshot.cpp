@@ -6,7 +6,7 @@
 // On a mismatch the rendered image is written to <build>/golden_failures/ for inspection.
 #include <gtest/gtest.h>
 
-#include "image_compare.h"
+#include "tests/image_compare.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -12,7 +12,7 @@
 // stops moving fails. The last tests drive `cagewarp render --stack / --frames` as a process.
 #include <gtest/gtest.h>
 
-#include "image_compare.h"
+#include "tests/image_compare.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include "core/base/error.h"
 #include "core/weights/huge_pages.h"
 #include "core/weights/weight_matrix.h"
-#include "test_util.h"
+#include "tests/test_util.h"
 
 namespace {
 
