@@ -42,6 +42,7 @@ const char* const kUsage =
     "                     ignored (topology comes from CAGE)\n"
     "  --coords METHOD    cage coordinates: mvc (mean value, default), hc (harmonic), gc (Green),\n"
     "                     bary (barycentric, tetrahedral cages), mvc2d (2D mean value, planar meshes)\n"
+    "                     qmvc (quad mean value: quads as bilinear patches)\n"
     "  --stack STACK.json apply a deformer stack instead of a cage (not combinable with --cage/--pose)\n"
     "  -o, --output OUT   output file (.obj, .gltf or .glb); an existing file is replaced only on success\n"
     "  --topk K           keep the K largest weights per mesh vertex (sparse weights, rows renormalised)\n"

@@ -55,7 +55,7 @@ const char* const kUsage =
     "  --pitch DEG         camera pitch above the ground plane (overrides --view)\n"
     "  --zoom F            magnification: 2 = twice as close (default 1)\n"
     "  --cage CAGE         rest cage for MESH; --pose POSED_CAGE its posed vertices; --coords METHOD\n"
-    "                      mvc (default), hc, gc, bary, mvc2d\n"
+    "                      mvc (default), hc, gc, bary, mvc2d, qmvc\n"
     "  --stack STACK.json  deformer stack applied after the cage (replaces a scene's \"stack\")\n"
     "  --frames A:B        render animation frames A..B (inclusive, 0-based; A alone = one frame);\n"
     "                      like export-anim: the scene's animation, then its deformer stack with its keys\n"

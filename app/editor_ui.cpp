@@ -105,6 +105,7 @@ const MethodInfo kMethods[] = {
     {CoordMethod::Green, "Green (gc)", "Lipman et al. 2008: vertices and face normals; quasi-conformal, preserves detail."},
     {CoordMethod::Barycentric, "Barycentric (bary)", "Tetrahedral barycentric coordinates: piecewise linear."},
     {CoordMethod::MeanValue2D, "Mean value 2D (mvc2d)", "2D mean value coordinates for planar cages (xy)."},
+    {CoordMethod::QuadMeanValue, "Quad mean value (qmvc)", "Thiery et al. 2018: MVC with quads as bilinear patches; no diagonal, symmetric, smooth."},
 };
 
 const MethodInfo& method_info(CoordMethod m) {

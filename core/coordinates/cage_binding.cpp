@@ -1,6 +1,7 @@
 #include "core/coordinates/cage_binding.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 
 #include "core/coordinates/barycentric_coordinates.h"
@@ -10,28 +11,39 @@
 #include "core/coordinates/harmonic_coordinates.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
+#include "core/coordinates/quad_mean_value_coordinates.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/winding_number.h"
 
 namespace cw {
 
+namespace {
+struct NamedMethod {
+  CoordMethod method;
+  const char* name;
+};
+const NamedMethod kCoordMethodNames[] = {
+    {CoordMethod::Barycentric, "bary"},
+    {CoordMethod::MeanValue, "mvc"},
+    {CoordMethod::MeanValue2D, "mvc2d"},
+    {CoordMethod::Harmonic, "hc"},
+    {CoordMethod::Green, "gc"},
+    {CoordMethod::QuadMeanValue, "qmvc"},
+};
+}  // namespace
+
 CoordMethod parse_coord_method(const std::string& name) {
-  if (name == "bary") return CoordMethod::Barycentric;
-  if (name == "mvc") return CoordMethod::MeanValue;
-  if (name == "mvc2d") return CoordMethod::MeanValue2D;
-  if (name == "hc") return CoordMethod::Harmonic;
-  if (name == "gc") return CoordMethod::Green;
-  throw Error("unknown coordinate method '" + name + "' (expected bary, mvc, mvc2d, hc or gc)");
+  std::string expected;
+  for (const NamedMethod& m : kCoordMethodNames) {
+    if (name == m.name) return m.method;
+    expected += (expected.empty() ? "" : ", ") + std::string(m.name);
+  }
+  throw Error("unknown coordinate method '" + name + "' (expected one of " + expected + ")");
 }
 
 std::string coord_method_name(CoordMethod m) {
-  switch (m) {
-    case CoordMethod::Barycentric: return "bary";
-    case CoordMethod::MeanValue: return "mvc";
-    case CoordMethod::MeanValue2D: return "mvc2d";
-    case CoordMethod::Harmonic: return "hc";
-    case CoordMethod::Green: return "gc";
-  }
+  for (const NamedMethod& n : kCoordMethodNames)
+    if (n.method == m) return n.name;
   return "unknown";
 }
 
@@ -48,6 +60,7 @@ Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
     case CoordMethod::MeanValue:
     case CoordMethod::MeanValue2D:
     case CoordMethod::Harmonic:
+    case CoordMethod::QuadMeanValue:
       return posed_cage;  // vertex-only methods: the controls are the posed cage vertices
     case CoordMethod::Green: {
       // Green coordinates append one scaled-normal row per cage face (2D: per polygon edge).
@@ -89,6 +102,48 @@ static void check_triangle_areas(const Mesh& cage, const Eigen::MatrixXi& T) {
   }
 }
 
+// Triangle-only methods split polygon faces (fan triangulation); the user is told, since the result then
+// depends on the diagonal chosen.
+static void warn_if_triangulated(const Mesh& cage, CoordMethod method, std::vector<std::string>& warnings) {
+  const auto polygons = std::count_if(cage.F.begin(), cage.F.end(), [](const auto& f) { return f.size() > 3; });
+  if (polygons > 0)
+    warnings.push_back(coord_method_name(method) + ": " + std::to_string(polygons) +
+                       " polygon faces of the cage are split into triangles (the result depends on the "
+                       "diagonals); qmvc keeps quads");
+}
+
+// The faces a tri/quad method works on: triangles and quads as they are, larger polygons fan-split
+// (with a warning). Each quad must be a convex, unfolded bilinear patch: its four corner normals
+// point to the same side.
+static Polygons tri_quad_faces(const Mesh& cage, const std::string& method, std::vector<std::string>& warnings) {
+  Polygons faces;
+  int split = 0;
+  for (size_t f = 0; f < cage.F.size(); ++f) {
+    const auto& face = cage.F[f];
+    if (face.size() <= 4) {
+      faces.push_back(face);
+    } else {
+      ++split;
+      for (size_t k = 1; k + 1 < face.size(); ++k) faces.push_back({face[0], face[k], face[k + 1]});
+    }
+    if (face.size() != 4) continue;
+    Eigen::Vector3d corner_normal[4], sum = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector3d p = cage.V.row(face[k]), next = cage.V.row(face[(k + 1) % 4]),
+                            prev = cage.V.row(face[(k + 3) % 4]);
+      corner_normal[k] = (next - p).cross(prev - p);
+      sum += corner_normal[k];
+    }
+    for (int k = 0; k < 4; ++k)
+      if (!(corner_normal[k].dot(sum) > 1e-12 * corner_normal[k].norm() * sum.norm()))
+        throw Error(cage.path, method + ": cage face " + std::to_string(f + 1) + " is not convex");
+  }
+  if (split > 0)
+    warnings.push_back(method + ": " + std::to_string(split) +
+                       " cage faces with more than 4 vertices are split into triangles");
+  return faces;
+}
+
 // Planar cages (one polygon face, constant z): every 2D method; mesh z is ignored by the weights.
 static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method,
                                     const BindOptions& options, const ProgressFn& progress) {
@@ -121,6 +176,8 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
     case CoordMethod::Green:
       binding.W = WeightMatrix::from_dense(green_coordinates_2d(V, cage2, &outside, true, options.threads, progress));
       break;
+    case CoordMethod::QuadMeanValue:
+      throw Error(cage.path, coord_method_name(method) + " needs a closed 3D cage; use mvc2d for a 2D cage");
   }
   binding.outside_count = outside;
   if (cage2.reversed)
@@ -164,7 +221,21 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
   binding.cage_triangles = triangulate(cage.F);
   check_bind_input(V, cage, binding.cage_triangles);
 
+  if (method == CoordMethod::MeanValue || method == CoordMethod::Harmonic || method == CoordMethod::Green)
+    warn_if_triangulated(cage, method, binding.warnings);
+
   switch (method) {
+    case CoordMethod::QuadMeanValue: {
+      const Polygons faces = tri_quad_faces(cage, "qmvc", binding.warnings);
+      const bool all_triangles = std::all_of(faces.begin(), faces.end(), [](const auto& f) { return f.size() == 3; });
+      // On triangles QMVC is MVC (test_quad_mean_value_coordinates): the SIMD MVC kernel does those.
+      binding.W = WeightMatrix::from_dense(
+          all_triangles && options.qmvc_samples >= 1 && options.qmvc_samples <= 256
+              ? mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress)
+              : quad_mean_value_coordinates(cage.V, faces, V, options.qmvc_samples, options.threads, progress));
+      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
+      return binding;
+    }
     case CoordMethod::MeanValue: {
       Eigen::VectorXd winding;
       binding.W = WeightMatrix::from_dense(

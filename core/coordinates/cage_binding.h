@@ -12,9 +12,17 @@
 
 namespace cw {
 
-enum class CoordMethod { Barycentric, MeanValue, MeanValue2D, Harmonic, Green };
+// One line per method (and one in kCoordMethodNames, cage_binding.cpp).
+enum class CoordMethod {
+  Barycentric,
+  MeanValue,
+  MeanValue2D,
+  Harmonic,
+  Green,
+  QuadMeanValue,
+};
 
-// "bary", "mvc", "mvc2d", "hc", "gc"; throws cw::Error on an unknown name.
+// "bary", "mvc", "mvc2d", "hc", "gc", "qmvc"; throws cw::Error on an unknown name.
 CoordMethod parse_coord_method(const std::string& name);
 std::string coord_method_name(CoordMethod m);
 
@@ -25,12 +33,14 @@ struct BindOptions {
   int grid = 64;              // harmonic coordinates: grid cells along the longest cage axis
   std::string cache_dir;      // harmonic coordinates: on-disk cache ("" = none)
   int threads = 0;            // 0 = all hardware threads; clamped to them and to the work; < 0 throws
+  int qmvc_samples = 2;       // qmvc: integration intervals per side of the projection (accuracy), 1..256
 };
 
 struct CageBinding {
   CoordMethod method = CoordMethod::MeanValue;
   Eigen::MatrixXd rest_cage;      // #C x 3 cage vertices at bind time
   Eigen::MatrixXi cage_triangles; // triangulated cage faces (outward); planar cages: ear-clipped polygon
+                                  // (qmvc weights come from the polygon faces; this is for drawing)
   Eigen::MatrixXi cage_edges;     // planar (2D) cages only: polygon edges, counter-clockwise (#E x 2)
   WeightMatrix W;                 // #mesh vertices x #controls
   int outside_count = 0;          // mesh vertices outside the cage (winding number test)

@@ -14,6 +14,7 @@
 #include <immintrin.h>
 
 #include "core/base/error.h"
+#include "core/base/parallel_chunks.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/mesh.h"
 #include "core/weights/simd_lanes.h"
@@ -49,52 +50,6 @@ constexpr double kPi = 3.14159265358979323846;
 // centre through their values at kFarRadius and 2 kFarRadius diagonals: partition of unity and linear
 // precision stay exact, and the coordinates are affine along the ray up to O((diag / R)^2).
 constexpr double kFarRadius = 1e2;
-
-// Runs fn(begin, end, thread_index) over [0, n) in chunks on `threads` threads (the caller's thread is
-// index 0 and the only one that reports progress). Cancellation and worker exceptions stop all threads.
-template <class Fn>
-void parallel_chunks(Eigen::Index n, int threads, Eigen::Index chunk, const std::function<bool(double)>& progress,
-                     Fn&& fn) {
-  threads = worker_thread_count(threads, (n + chunk - 1) / chunk);
-  std::atomic<Eigen::Index> next{0}, done{0};
-  std::atomic<bool> stop{false};
-  bool cancelled = false;
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  double last_reported = -1.0;
-  auto worker = [&](int tid) {
-    try {
-      while (!stop.load(std::memory_order_relaxed)) {
-        const Eigen::Index begin = next.fetch_add(chunk);
-        if (begin >= n) break;
-        const Eigen::Index end = std::min(n, begin + chunk);
-        fn(begin, end, tid);
-        const Eigen::Index finished = done.fetch_add(end - begin) + (end - begin);
-        if (tid == 0 && progress) {
-          const double fraction = static_cast<double>(finished) / static_cast<double>(n);
-          if (fraction - last_reported >= 0.01 || last_reported < 0) {
-            last_reported = fraction;
-            if (!progress(std::min(1.0, fraction))) {
-              cancelled = true;
-              stop = true;
-            }
-          }
-        }
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      stop = true;
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, t);
-  worker(0);
-  for (auto& th : pool) th.join();
-  if (failure) std::rethrow_exception(failure);
-  if (cancelled) throw Error("bind cancelled");
-  if (progress && last_reported < 1.0 && !progress(1.0)) throw Error("bind cancelled");
-}
 
 void check_inputs(const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT, const Eigen::MatrixXd& P) {
   if (CV.cols() != 3 || CV.rows() < 4) throw Error("cage must have at least 4 vertices with 3 coordinates");

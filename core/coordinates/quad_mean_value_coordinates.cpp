@@ -1,0 +1,344 @@
+#include "core/coordinates/quad_mean_value_coordinates.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "core/base/error.h"
+#include "core/base/parallel_chunks.h"
+#include "core/coordinates/spherical_polygon.h"
+
+namespace cw {
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Vec4 = Eigen::Vector4d;
+
+// A point closer than this (times the cage diagonal) to a vertex or face is on it.
+constexpr double kOnSurface = 1e-12;
+
+double det3(const Vec3& a, const Vec3& b, const Vec3& c) { return a.dot(b.cross(c)); }
+
+Vec4 bilinear_basis(double u, double v) { return Vec4((1 - u) * (1 - v), u * (1 - v), u * v, (1 - u) * v); }
+
+// Nodes and weights of two-point Gauss-Legendre on `samples` intervals on [0, c] and on [c, 1],
+// shrinking quadratically towards c; samples = 0 is one interval [0, 1] (for far points).
+void graded_rule(double c, int samples, std::vector<double>& nodes, std::vector<double>& widths) {
+  nodes.clear();
+  widths.clear();
+  if (samples == 0) {
+    const double offset = 0.5 / std::sqrt(3.0);
+    nodes = {0.5 - offset, 0.5 + offset};
+    widths = {0.5, 0.5};
+    return;
+  }
+  auto add = [&](double a, double b) {  // two-point Gauss-Legendre on [a, b]
+    const double mid = 0.5 * (a + b), half = 0.5 * (b - a), offset = half / std::sqrt(3.0);
+    nodes.push_back(mid - offset);
+    nodes.push_back(mid + offset);
+    widths.push_back(half);
+    widths.push_back(half);
+  };
+  for (int j = 0; j < samples; ++j) {
+    const double s0 = 1.0 - static_cast<double>(j) / samples, s1 = 1.0 - static_cast<double>(j + 1) / samples;
+    add(c * (1 - s0 * s0), c * (1 - s1 * s1));
+  }
+  for (int j = 0; j < samples; ++j) {
+    const double s0 = static_cast<double>(j) / samples, s1 = static_cast<double>(j + 1) / samples;
+    add(c + (1 - c) * s0 * s0, c + (1 - c) * s1 * s1);
+  }
+}
+
+// Null vector of the 3 x 4 system [d0 d1 d2 d3] w = m: N_j = (-1)^j det(the other three columns).
+Vec4 null_vector(const Vec3* d) {
+  return Vec4(det3(d[1], d[2], d[3]), -det3(d[0], d[2], d[3]), det3(d[0], d[1], d[3]), -det3(d[0], d[1], d[2]));
+}
+
+// A solution of [d0 d1 d2 d3] w = m with w_j = 0 for the j of largest |N_j| (the best conditioned
+// triple), by Cramer's rule.
+Vec4 particular_solution(const Vec3* d, const Vec3& m, const Vec4& N) {
+  int j = 0;
+  for (int k = 1; k < 4; ++k)
+    if (std::abs(N[k]) > std::abs(N[j])) j = k;
+  int idx[3], n = 0;
+  for (int k = 0; k < 4; ++k)
+    if (k != j) idx[n++] = k;
+  const Vec3 &a = d[idx[0]], &b = d[idx[1]], &c = d[idx[2]];
+  const double det = det3(a, b, c);
+  Vec4 w = Vec4::Zero();
+  w[idx[0]] = det3(m, b, c) / det;
+  w[idx[1]] = det3(a, m, c) / det;
+  w[idx[2]] = det3(a, b, m) / det;
+  return w;
+}
+
+// Total unnormalised MVC weight of the planar parallelogram q0 q1 q2 q3 seen from eta, the integral of
+// 1/|x - eta| over its spherical projection: the sum of its two triangles' closed-form MVC weights.
+double parallelogram_total_weight(const Vec3* q, const Vec3& eta) {
+  double total = 0;
+  for (const auto& tri : {std::array<int, 3>{0, 1, 2}, std::array<int, 3>{0, 2, 3}}) {
+    Vec3 d[3], u[3];
+    for (int k = 0; k < 3; ++k) {
+      d[k] = q[tri[k]] - eta;
+      u[k] = d[k].normalized();
+    }
+    const double det = det3(d[0], d[1], d[2]);
+    if (det == 0) continue;
+    const Vec3 m = spherical_mean_vector(u, 3);
+    total += (det3(m, d[1], d[2]) + det3(d[0], m, d[2]) + det3(d[0], d[1], m)) / det;
+  }
+  return total;
+}
+
+struct Row {
+  std::vector<Vec3> d, u;  // per cage vertex: v_i - eta and its direction (scratch)
+  Eigen::RowVectorXd w;
+  bool on_surface = false;  // w is final (an interpolation on a vertex or face), not to be normalised
+};
+
+// Barycentric coordinates of eta projected onto triangle (a, b, c), and eta's distance to its plane.
+Eigen::Vector3d triangle_barycentric(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& eta, double* distance) {
+  const Vec3 n = (b - a).cross(c - a);
+  const double area2 = n.squaredNorm();
+  *distance = std::abs((eta - a).dot(n)) / std::sqrt(area2);
+  const Vec3 q = eta - a;
+  const double beta = (q.cross(c - a)).dot(n) / area2, gamma = ((b - a).cross(q)).dot(n) / area2;
+  return Eigen::Vector3d(1 - beta - gamma, beta, gamma);
+}
+
+// Unnormalised MVC weights of one triangle (Cramer on sum w_i d_i = m). Returns false when eta is on
+// the triangle (then `on` holds its barycentric coordinates).
+bool triangle_weights(const Vec3* d, const Vec3* u, const Vec3& eta, const Vec3* p, double tol, Eigen::Vector3d& w,
+                      Eigen::Vector3d& on) {
+  const double det = det3(d[0], d[1], d[2]);  // 6 x the volume of (eta, triangle): distance x 2 area
+  if (std::abs(det) <= tol * (p[1] - p[0]).cross(p[2] - p[0]).norm()) {
+    double dist = 0;
+    const Eigen::Vector3d bary = triangle_barycentric(p[0], p[1], p[2], eta, &dist);
+    if (bary.minCoeff() >= -1e-12) {
+      on = bary.cwiseMax(0.0) / bary.cwiseMax(0.0).sum();
+      return false;
+    }
+    w.setZero();  // in the triangle's plane, beside it: it covers no solid angle
+    return true;
+  }
+  const Vec3 m = spherical_mean_vector(u, 3);
+  w = Eigen::Vector3d(det3(m, d[1], d[2]), det3(d[0], m, d[2]), det3(d[0], d[1], m)) / det;
+  return true;
+}
+
+void check_faces(const Eigen::MatrixXd& CV, const Polygons& F, int samples, const char* who) {
+  if (samples < 1 || samples > 256)
+    throw Error(std::string(who) + ": samples must be in [1, 256], got " + std::to_string(samples));
+  for (size_t f = 0; f < F.size(); ++f) {
+    if (F[f].size() != 3 && F[f].size() != 4)
+      throw Error(std::string(who) + ": cage face " + std::to_string(f + 1) + " has " + std::to_string(F[f].size()) +
+                  " vertices (triangles and quads only)");
+    for (int i : F[f])
+      if (i < 0 || i >= CV.rows()) throw Error(std::string(who) + ": cage face index out of range");
+  }
+}
+
+// Everything about one point: fills `row` (unnormalised weights, or the final on-surface row).
+// `fast` picks the polynomial-form integrand; the reference evaluates the basis explicitly.
+template <bool fast>
+void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, int samples, double tol,
+                std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
+                Row& row) {
+  const Eigen::Index nc = CV.rows();
+  row.w.setZero(nc);
+  row.on_surface = false;
+  row.d.resize(static_cast<size_t>(nc));
+  row.u.resize(static_cast<size_t>(nc));
+  for (Eigen::Index i = 0; i < nc; ++i) {
+    const Vec3 di = CV.row(i).transpose() - eta;
+    const double r = di.norm();
+    if (r <= tol) {
+      row.w[i] = 1;
+      row.on_surface = true;
+      return;
+    }
+    row.d[static_cast<size_t>(i)] = di;
+    row.u[static_cast<size_t>(i)] = di / r;
+  }
+  for (const auto& face : F) {
+    const int n = static_cast<int>(face.size());
+    Vec3 p[4], d[4], u[4];
+    for (int k = 0; k < n; ++k) {
+      p[k] = CV.row(face[k]).transpose();
+      d[k] = row.d[static_cast<size_t>(face[k])];
+      u[k] = row.u[static_cast<size_t>(face[k])];
+    }
+    if (n == 3) {
+      Eigen::Vector3d w, on;
+      if (!triangle_weights(d, u, eta, p, tol, w, on)) {
+        row.w.setZero();
+        for (int k = 0; k < 3; ++k) row.w[face[k]] = on[k];
+        row.on_surface = true;
+        return;
+      }
+      for (int k = 0; k < 3; ++k) row.w[face[k]] += w[k];
+      continue;
+    }
+    const Eigen::Vector2d uv = bilinear_projection(p[0], p[1], p[2], p[3], eta);
+    const Vec4 phi_c = bilinear_basis(uv.x(), uv.y());
+    const Vec3 foot = phi_c[0] * p[0] + phi_c[1] * p[1] + phi_c[2] * p[2] + phi_c[3] * p[3];
+    if ((foot - eta).norm() <= tol && uv.minCoeff() >= 0 && uv.maxCoeff() <= 1) {
+      row.w.setZero();
+      for (int k = 0; k < 4; ++k) row.w[face[k]] = phi_c[k];
+      row.on_surface = true;
+      return;
+    }
+    const Vec4 N = null_vector(d);
+    const double scale = d[0].norm() * d[1].norm() * d[2].norm();
+    if (N.cwiseAbs().maxCoeff() <= 1e-14 * scale) continue;  // in a planar quad's plane, beside it
+    const Vec3 m = spherical_mean_vector(u, 4);
+    const Vec4 wp = particular_solution(d, m, N);
+    // Singularity subtraction: w_i = phi_i(c) S + integral of g (phi_i - phi_i(c)), with the face's total
+    // weight S = S_tangent + integral of (g - g_tangent), g_tangent the integrand of the tangent
+    // parallelogram at the projection c (closed form S_tangent). Both integrands left for the grid
+    // vanish at the peak, so its 1/distance growth near the quad is exact.
+    const Vec3 xu = (1 - uv.y()) * (p[1] - p[0]) + uv.y() * (p[2] - p[3]);
+    const Vec3 xv = (1 - uv.x()) * (p[3] - p[0]) + uv.x() * (p[2] - p[1]);
+    const Vec3 rc = foot - eta;
+    const double hc = rc.dot(xu.cross(xv));  // g_tangent = hc / |rc + xu du + xv dv|^4
+    Vec3 tangent[4];
+    for (int k = 0; k < 4; ++k) {
+      const double cu = (k == 1 || k == 2) ? 1.0 : 0.0, cv = (k >= 2) ? 1.0 : 0.0;
+      tangent[k] = foot + (cu - uv.x()) * xu + (cv - uv.y()) * xv;
+    }
+    const double s_tangent = parallelogram_total_weight(tangent, eta);
+    const Vec4 nhat = N.normalized();
+    // The integrals of g nhat.(phi - phi_c) and of g - g_tangent with k intervals per side.
+    auto integrate = [&](int k, double& regular, double& remainder) {
+      graded_rule(uv.x(), k, nu, wu);
+      graded_rule(uv.y(), k, nv, wv);
+      regular = remainder = 0;
+      if (fast) {
+        const Vec3 e1 = p[1] - p[0], e3 = p[3] - p[0], t = p[0] - p[1] + p[2] - p[3];
+        const Vec3 n0 = e1.cross(e3), n1 = e1.cross(t), n2 = t.cross(e3);
+        // nhat . phi(u, v) - nhat . phi_c as a bilinear polynomial
+        const double l0 = nhat[0] - nhat.dot(phi_c), lu = nhat[1] - nhat[0], lv = nhat[3] - nhat[0],
+                     luv = nhat[0] - nhat[1] + nhat[2] - nhat[3];
+        for (size_t a = 0; a < nu.size(); ++a) {
+          const double su = nu[a];
+          const Vec3 r0 = d[0] + su * e1, rt = e3 + su * t;  // x - eta = r0 + v rt
+          const Vec3 m0 = n0 + su * n1;                      // normal = m0 + v n2
+          const double c0 = l0 + su * lu, c1 = lv + su * luv;
+          const Vec3 q0 = rc + (su - uv.x()) * xu;           // tangent: q0 + (v - v_c) xv
+          double sum_regular = 0, sum_remainder = 0;
+          for (size_t b = 0; b < nv.size(); ++b) {
+            const double sv = nv[b];
+            const Vec3 r = r0 + sv * rt;
+            const double r2 = r.squaredNorm();
+            const double g = r.dot(m0 + sv * n2) / (r2 * r2);
+            const double q2 = (q0 + (sv - uv.y()) * xv).squaredNorm();
+            sum_regular += wv[b] * g * (c0 + sv * c1);
+            sum_remainder += wv[b] * (g - hc / (q2 * q2));
+          }
+          regular += wu[a] * sum_regular;
+          remainder += wu[a] * sum_remainder;
+        }
+      } else {
+        Vec4 basis_regular = Vec4::Zero();  // the paper's integrated bilinear weights, less phi_c S
+        for (size_t a = 0; a < nu.size(); ++a)
+          for (size_t b = 0; b < nv.size(); ++b) {
+            const double su = nu[a], sv = nv[b], area = wu[a] * wv[b];
+            const Vec4 phi = bilinear_basis(su, sv);
+            const Vec3 x = phi[0] * p[0] + phi[1] * p[1] + phi[2] * p[2] + phi[3] * p[3];
+            const Vec3 dxu = (1 - sv) * (p[1] - p[0]) + sv * (p[2] - p[3]);
+            const Vec3 dxv = (1 - su) * (p[3] - p[0]) + su * (p[2] - p[1]);
+            const Vec3 r = x - eta;
+            const double dist = r.norm();
+            const double g = r.dot(dxu.cross(dxv)) / (dist * dist * dist * dist);
+            const Vec3 q = rc + (su - uv.x()) * xu + (sv - uv.y()) * xv;
+            const double gt = q.dot(xu.cross(xv)) / std::pow(q.squaredNorm(), 2);
+            basis_regular += area * g * (phi - phi_c);
+            remainder += area * (g - gt);
+          }
+        regular = nhat.dot(basis_regular);
+      }
+    };
+    // Adaptive count: `samples` intervals within a quad diagonal of the quad, fewer (at least 1) farther
+    // away, where the integrands are smooth. Where the count steps, the two neighbouring counts are
+    // blended over the last quarter of the step, so W stays smooth.
+    const double diagonal = std::max((p[2] - p[0]).norm(), (p[3] - p[1]).norm());
+    const double wanted = std::min(samples * diagonal / std::max((foot - eta).norm(), 1e-300),
+                                   static_cast<double>(samples));
+    const int k0 = static_cast<int>(wanted);
+    const double blend = k0 >= samples ? 0.0 : std::clamp((wanted - k0 - 0.75) / 0.25, 0.0, 1.0);
+    const double t_blend = blend * blend * (3 - 2 * blend);
+    double regular = 0, remainder = 0;
+    integrate(k0, regular, remainder);
+    if (t_blend > 0) {
+      double regular1 = 0, remainder1 = 0;
+      integrate(k0 + 1, regular1, remainder1);
+      regular += t_blend * (regular1 - regular);
+      remainder += t_blend * (remainder1 - remainder);
+    }
+    const double total = s_tangent + remainder;
+    const double along_null = nhat.dot(phi_c) * total + regular;  // nhat . (integrated weights)
+    const Vec4 w = wp + (along_null - nhat.dot(wp)) * nhat;
+    for (int k = 0; k < 4; ++k) row.w[face[k]] += w[k];
+  }
+}
+
+void normalise(Row& row) {
+  if (!row.on_surface) row.w /= row.w.sum();
+}
+
+}  // namespace
+
+Eigen::Vector2d bilinear_projection(const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3, const Vec3& eta) {
+  const Vec3 e1 = p1 - p0, e3 = p3 - p0, t = p0 - p1 + p2 - p3, d0 = p0 - eta;
+  double u = 0.5, v = 0.5;
+  for (int it = 0; it < 8; ++it) {
+    const Vec3 r = d0 + u * e1 + v * e3 + u * v * t;
+    const Vec3 ju = e1 + v * t, jv = e3 + u * t;
+    const double a = ju.squaredNorm(), b = ju.dot(jv), c = jv.squaredNorm();
+    const double gu = ju.dot(r), gv = jv.dot(r);
+    const double det = a * c - b * b;
+    if (!(det > 0)) break;
+    const double du = -(c * gu - b * gv) / det, dv = -(a * gv - b * gu) / det;
+    u = std::clamp(u + du, 0.0, 1.0);
+    v = std::clamp(v + dv, 0.0, 1.0);
+    if (std::abs(du) + std::abs(dv) < 1e-15) break;
+  }
+  return {u, v};
+}
+
+Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Polygons& F, const Eigen::MatrixXd& P,
+                                            int samples, int threads, const std::function<bool(double)>& progress) {
+  check_faces(CV, F, samples, "qmvc");
+  const double tol = kOnSurface * bbox_diagonal(CV);
+  Eigen::MatrixXd W(P.rows(), CV.rows());
+  parallel_chunks(P.rows(), threads, 16, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
+    std::vector<double> nu, wu, nv, wv;
+    Row row;
+    for (Eigen::Index i = begin; i < end; ++i) {
+      qmvc_point<true>(CV, F, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+      normalise(row);
+      W.row(i) = row.w;
+    }
+  });
+  return W;
+}
+
+Eigen::MatrixXd quad_mean_value_coordinates_reference(const Eigen::MatrixXd& CV, const Polygons& F,
+                                                      const Eigen::MatrixXd& P, int samples) {
+  check_faces(CV, F, samples, "qmvc");
+  const double tol = kOnSurface * bbox_diagonal(CV);
+  Eigen::MatrixXd W(P.rows(), CV.rows());
+  std::vector<double> nu, wu, nv, wv;
+  Row row;
+  for (Eigen::Index i = 0; i < P.rows(); ++i) {
+    qmvc_point<false>(CV, F, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+    normalise(row);
+    W.row(i) = row.w;
+  }
+  return W;
+}
+
+}  // namespace cw
