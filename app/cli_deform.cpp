@@ -43,6 +43,8 @@ const char* const kUsage =
     "  --coords METHOD    cage coordinates: mvc (mean value, default), hc (harmonic), gc (Green),\n"
     "                     bary (barycentric, tetrahedral cages), mvc2d (2D mean value, planar meshes)\n"
     "                     qmvc (quad mean value: quads as bilinear patches)\n"
+    "                     smvc (spherical mean value: polygon faces of any size)\n"
+    "                     mec (maximum entropy, QMVC prior: non-negative inside)\n"
     "  --stack STACK.json apply a deformer stack instead of a cage (not combinable with --cage/--pose)\n"
     "  -o, --output OUT   output file (.obj, .gltf or .glb); an existing file is replaced only on success\n"
     "  --topk K           keep the K largest weights per mesh vertex (sparse weights, rows renormalised)\n"

@@ -106,6 +106,8 @@ const MethodInfo kMethods[] = {
     {CoordMethod::Barycentric, "Barycentric (bary)", "Tetrahedral barycentric coordinates: piecewise linear."},
     {CoordMethod::MeanValue2D, "Mean value 2D (mvc2d)", "2D mean value coordinates for planar cages (xy)."},
     {CoordMethod::QuadMeanValue, "Quad mean value (qmvc)", "Thiery et al. 2018: MVC with quads as bilinear patches; no diagonal, symmetric, smooth."},
+    {CoordMethod::SphericalMeanValue, "Spherical mean value (smvc)", "Langer et al. 2006: MVC for polygon faces of any size."},
+    {CoordMethod::MaximumEntropy, "Maximum entropy (mec)", "Hormann & Sukumar 2008: closest to the QMVC prior; non-negative inside."},
 };
 
 const MethodInfo& method_info(CoordMethod m) {

@@ -12,6 +12,7 @@
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
 #include "core/coordinates/quad_mean_value_coordinates.h"
+#include "core/coordinates/spherical_mean_value_coordinates.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/winding_number.h"
 
@@ -29,6 +30,8 @@ const NamedMethod kCoordMethodNames[] = {
     {CoordMethod::Harmonic, "hc"},
     {CoordMethod::Green, "gc"},
     {CoordMethod::QuadMeanValue, "qmvc"},
+    {CoordMethod::SphericalMeanValue, "smvc"},
+    {CoordMethod::MaximumEntropy, "mec"},
 };
 }  // namespace
 
@@ -61,6 +64,8 @@ Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
     case CoordMethod::MeanValue2D:
     case CoordMethod::Harmonic:
     case CoordMethod::QuadMeanValue:
+    case CoordMethod::SphericalMeanValue:
+    case CoordMethod::MaximumEntropy:
       return posed_cage;  // vertex-only methods: the controls are the posed cage vertices
     case CoordMethod::Green: {
       // Green coordinates append one scaled-normal row per cage face (2D: per polygon edge).
@@ -144,6 +149,17 @@ static Polygons tri_quad_faces(const Mesh& cage, const std::string& method, std:
   return faces;
 }
 
+// QMVC weights of V (the prior of mec too, then named so in messages). All-triangle cages go to the SIMD
+// MVC kernel: QMVC is MVC on triangles (test_quad_mean_value_coordinates).
+static Eigen::MatrixXd qmvc_weights(const Eigen::MatrixXd& V, const Mesh& cage, CageBinding& binding,
+                                    const std::string& method, const BindOptions& options, const ProgressFn& progress) {
+  const Polygons faces = tri_quad_faces(cage, method, binding.warnings);
+  const bool all_triangles = std::all_of(faces.begin(), faces.end(), [](const auto& f) { return f.size() == 3; });
+  if (all_triangles && options.qmvc_samples >= 1 && options.qmvc_samples <= 256)
+    return mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress);
+  return quad_mean_value_coordinates(cage.V, faces, V, options.qmvc_samples, options.threads, progress);
+}
+
 // Planar cages (one polygon face, constant z): every 2D method; mesh z is ignored by the weights.
 static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method,
                                     const BindOptions& options, const ProgressFn& progress) {
@@ -177,6 +193,8 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
       binding.W = WeightMatrix::from_dense(green_coordinates_2d(V, cage2, &outside, true, options.threads, progress));
       break;
     case CoordMethod::QuadMeanValue:
+    case CoordMethod::SphericalMeanValue:
+    case CoordMethod::MaximumEntropy:
       throw Error(cage.path, coord_method_name(method) + " needs a closed 3D cage; use mvc2d for a 2D cage");
   }
   binding.outside_count = outside;
@@ -225,14 +243,29 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
     warn_if_triangulated(cage, method, binding.warnings);
 
   switch (method) {
-    case CoordMethod::QuadMeanValue: {
-      const Polygons faces = tri_quad_faces(cage, "qmvc", binding.warnings);
-      const bool all_triangles = std::all_of(faces.begin(), faces.end(), [](const auto& f) { return f.size() == 3; });
-      // On triangles QMVC is MVC (test_quad_mean_value_coordinates): the SIMD MVC kernel does those.
+    case CoordMethod::QuadMeanValue:
+      binding.W = WeightMatrix::from_dense(qmvc_weights(V, cage, binding, "qmvc", options, progress));
+      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
+      return binding;
+    case CoordMethod::SphericalMeanValue:
+      binding.W = WeightMatrix::from_dense(spherical_mean_value_coordinates(cage.V, cage.F, V, options.threads, progress));
+      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
+      return binding;
+    case CoordMethod::MaximumEntropy: {
+      Eigen::MatrixXd prior;
+      if (options.mec_prior == CoordMethod::QuadMeanValue)
+        prior = qmvc_weights(V, cage, binding, "mec", options, {});
+      else if (options.mec_prior == CoordMethod::MeanValue)
+        prior = mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads);
+      else
+        throw Error("mec: the prior must be qmvc or mvc, not " + coord_method_name(options.mec_prior));
       binding.W = WeightMatrix::from_dense(
-          all_triangles && options.qmvc_samples >= 1 && options.qmvc_samples <= 256
-              ? mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress)
-              : quad_mean_value_coordinates(cage.V, faces, V, options.qmvc_samples, options.threads, progress));
+          maximum_entropy_coordinates(cage.V, V, prior, &binding.mec, options.threads, progress));
+      if (binding.mec.failed > 0)
+        binding.warnings.push_back("mec: Newton did not converge for " + std::to_string(binding.mec.failed) + " of " +
+                                   std::to_string(binding.mec.points) +
+                                   " points (outside the convex hull of their prior's support); they keep the " +
+                                   coord_method_name(options.mec_prior) + " coordinates");
       binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
       return binding;
     }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "core/coordinates/maximum_entropy_coordinates.h"
 #include "core/geometry/mesh.h"
 #include "core/weights/weight_matrix.h"
 
@@ -20,9 +21,11 @@ enum class CoordMethod {
   Harmonic,
   Green,
   QuadMeanValue,
+  SphericalMeanValue,
+  MaximumEntropy,
 };
 
-// "bary", "mvc", "mvc2d", "hc", "gc", "qmvc"; throws cw::Error on an unknown name.
+// "bary", "mvc", "mvc2d", "hc", "gc", "qmvc", "smvc", "mec"; throws cw::Error on an unknown name.
 CoordMethod parse_coord_method(const std::string& name);
 std::string coord_method_name(CoordMethod m);
 
@@ -34,6 +37,7 @@ struct BindOptions {
   std::string cache_dir;      // harmonic coordinates: on-disk cache ("" = none)
   int threads = 0;            // 0 = all hardware threads; clamped to them and to the work; < 0 throws
   int qmvc_samples = 2;       // qmvc: integration intervals per side of the projection (accuracy), 1..256
+  CoordMethod mec_prior = CoordMethod::QuadMeanValue;  // mec: prior weights (qmvc or mvc), clamped at 0
 };
 
 struct CageBinding {
@@ -45,6 +49,7 @@ struct CageBinding {
   WeightMatrix W;                 // #mesh vertices x #controls
   int outside_count = 0;          // mesh vertices outside the cage (winding number test)
   std::vector<std::string> warnings;  // for the user, e.g. a clockwise 2D cage used in reverse order
+  MecReport mec;                  // mec only: Newton iterations and points that did not converge
 
   // Control matrix for a posed cage (same vertex count as rest_cage).
   Eigen::MatrixXd controls(const Eigen::MatrixXd& posed_cage) const;

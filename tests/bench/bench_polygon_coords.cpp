@@ -29,9 +29,16 @@ void bind(benchmark::State& state, cw::CoordMethod method) {
     return;
   }
   const cw::Mesh& cage = state.range(0) == 0 ? s.cage : quad_cage();
+  cw::MecReport mec;
   for (auto _ : state) {
     const cw::CageBinding b = cw::bind_cage(s.mesh.V, cage, method);
     benchmark::DoNotOptimize(b.W.rows());
+    mec = b.mec;
+  }
+  if (method == cw::CoordMethod::MaximumEntropy) {
+    state.counters["newton_mean"] = mec.mean_iterations();
+    state.counters["newton_max"] = mec.max_iterations;
+    state.counters["not_converged"] = static_cast<double>(mec.failed);
   }
   state.counters["vertices"] = static_cast<double>(s.mesh.V.rows());
   state.counters["cage_faces"] = static_cast<double>(cage.F.size());
@@ -39,12 +46,16 @@ void bind(benchmark::State& state, cw::CoordMethod method) {
 
 void BM_Bind_MVC(benchmark::State& st) { bind(st, cw::CoordMethod::MeanValue); }
 void BM_Bind_QMVC(benchmark::State& st) { bind(st, cw::CoordMethod::QuadMeanValue); }
+void BM_Bind_SMVC(benchmark::State& st) { bind(st, cw::CoordMethod::SphericalMeanValue); }
+void BM_Bind_MEC(benchmark::State& st) { bind(st, cw::CoordMethod::MaximumEntropy); }
 
 void args(benchmark::internal::Benchmark* b) {
   b->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime()->Iterations(1);
 }
 BENCHMARK(BM_Bind_MVC)->Apply(args);
 BENCHMARK(BM_Bind_QMVC)->Apply(args);
+BENCHMARK(BM_Bind_SMVC)->Apply(args);
+BENCHMARK(BM_Bind_MEC)->Apply(args);
 
 }  // namespace
 
