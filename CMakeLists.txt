@@ -11,11 +11,26 @@ endif()
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    add_compile_options(-Xclang -fno-pch-timestamp)  # lets ccache cache the users of a precompiled header
+  endif()
 endif()
 
 option(CAGEWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CAGEWARP_BENCHMARKS "Build the benchmarks in tests/bench" ON)
-if(CAGEWARP_SANITIZE)
+option(CAGEWARP_TESTS "Build the GoogleTest suites in tests/" ON)
+# libFuzzer targets (tests/fuzz/fuzz_*.cpp, clang only): every library gets coverage instrumentation
+# (fuzzer-no-link) and ASan/UBSan; the fuzz executables link libFuzzer's driver. Ordinary tests built in
+# this configuration are sanitizer tests (the instrumentation's callbacks default to no-ops there).
+option(CAGEWARP_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; implies sanitizers)" OFF)
+if(CAGEWARP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CAGEWARP_FUZZ needs clang (libFuzzer): use the 'fuzz' preset or -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(CAGEWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -45,33 +60,51 @@ target_include_directories(cagewarp_core PUBLIC ${CMAKE_SOURCE_DIR})
 set_source_files_properties(${CMAKE_SOURCE_DIR}/core/base/resources.cpp PROPERTIES
                             COMPILE_DEFINITIONS ${CAGEWARP_SOURCE_DIR_DEFINE})
 target_compile_options(cagewarp_core PRIVATE -Wall -Wextra -march=x86-64-v2)
+target_precompile_headers(cagewarp_core PRIVATE <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <functional>
+                          <string> <thread> <vector>)
 target_link_libraries(cagewarp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
                                      PRIVATE TinyGLTF::TinyGLTF)
 
 # ---- render: one renderer, GLFW window and EGL offscreen backends. No ImGui. ----
+# The orbit camera is plain math (glm), its own library so GL-free code (the CLI's option parsers) can use it.
+add_library(cagewarp_camera STATIC ${CMAKE_SOURCE_DIR}/render/camera.cpp)
+target_compile_options(cagewarp_camera PRIVATE -Wall -Wextra)
+target_link_libraries(cagewarp_camera PUBLIC cagewarp_core glm::glm)
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
+list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/camera.cpp)
 if(RENDER_SOURCES)
   add_library(cagewarp_render STATIC ${RENDER_SOURCES})
   target_compile_definitions(cagewarp_render PUBLIC GL_GLEXT_PROTOTYPES)
   target_compile_options(cagewarp_render PRIVATE -Wall -Wextra)
-  target_link_libraries(cagewarp_render PUBLIC cagewarp_core glm::glm OpenGL::OpenGL OpenGL::EGL glfw)
+  target_link_libraries(cagewarp_render PUBLIC cagewarp_camera cagewarp_core glm::glm OpenGL::OpenGL OpenGL::EGL glfw)
 endif()
 
 # ---- app: the cagewarp executable (editor + batch commands) ----
-# The editor's document logic (edit commands + undo history, script parser, background binder, cage generator)
+# The editor's document logic (edit commands + undo history, script parser, background binder, cage generator,
+# modified state, autosave and recovery files)
 # has no GL or ImGui, so it is a library the tests link directly.
 set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURCE_DIR}/app/script.cpp
                          ${CMAKE_SOURCE_DIR}/app/editor_binder.cpp ${CMAKE_SOURCE_DIR}/app/editor_deformers.cpp
                          ${CMAKE_SOURCE_DIR}/app/editor_skin.cpp
-                         ${CMAKE_SOURCE_DIR}/app/cage_generator_job.cpp)
+                         ${CMAKE_SOURCE_DIR}/app/cage_generator_job.cpp
+                         ${CMAKE_SOURCE_DIR}/app/document_state.cpp ${CMAKE_SOURCE_DIR}/app/autosave.cpp
+                         ${CMAKE_SOURCE_DIR}/app/recovery_files.cpp)
+# the transform system (modes, constraints, converters) has no GL or ImGui either
+file(GLOB TRANSFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/transform/*.cpp)
+list(APPEND EDITOR_MODEL_SOURCES ${TRANSFORM_SOURCES})
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
 target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
-file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp)
-list(REMOVE_ITEM APP_SOURCES ${EDITOR_MODEL_SOURCES})
+# The batch commands' option parsers, a library so the CLI fuzz target calls them without the commands.
+set(CLI_ARGUMENTS_SOURCES ${CMAKE_SOURCE_DIR}/app/cli_options.cpp ${CMAKE_SOURCE_DIR}/app/cli_arguments.cpp)
+add_library(cagewarp_cli_arguments STATIC ${CLI_ARGUMENTS_SOURCES})
+target_compile_options(cagewarp_cli_arguments PRIVATE -Wall -Wextra)
+target_link_libraries(cagewarp_cli_arguments PUBLIC cagewarp_editor_model cagewarp_camera cagewarp_core)
+file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/app/tools/*.cpp)
+list(REMOVE_ITEM APP_SOURCES ${EDITOR_MODEL_SOURCES} ${CLI_ARGUMENTS_SOURCES})
 add_executable(cagewarp ${APP_SOURCES})
 target_compile_options(cagewarp PRIVATE -Wall -Wextra)
-target_link_libraries(cagewarp PRIVATE cagewarp_editor_model cagewarp_core)
+target_link_libraries(cagewarp PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_core)
 if(TARGET cagewarp_render)
   target_link_libraries(cagewarp PRIVATE cagewarp_render PkgConfig::IMGUI)
 endif()
@@ -88,18 +121,30 @@ add_executable(make_assets ${CMAKE_SOURCE_DIR}/assets/generator/make_assets.cpp)
 target_link_libraries(make_assets PRIVATE cagewarp_assetgen)
 
 # ---- tests: one GoogleTest executable per tests/test_*.cpp ----
+# Every test is compiled with the same settings, so they share one precompiled header (GoogleTest, Eigen,
+# JSON, tinygltf): the headers are parsed once per build instead of once per test.
 enable_testing()
 include(GoogleTest)
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+function(cagewarp_test_settings target)
+  target_link_libraries(${target} PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_assetgen cagewarp_core GTest::gtest_main)
+  if(TARGET cagewarp_render)
+    target_link_libraries(${target} PRIVATE cagewarp_render)
+  endif()
+  target_compile_definitions(${target} PRIVATE ${CAGEWARP_SOURCE_DIR_DEFINE} CAGEWARP_BINARY="$<TARGET_FILE:cagewarp>"
+                                                 CAGEWARP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+endfunction()
+set(TEST_SOURCES "")
+if(CAGEWARP_TESTS)
+  file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/test_*.cpp)
+  add_library(cagewarp_test_pch OBJECT ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.cpp)
+  cagewarp_test_settings(cagewarp_test_pch)
+  target_precompile_headers(cagewarp_test_pch PRIVATE ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.h)
+endif()
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE cagewarp_editor_model cagewarp_assetgen cagewarp_core GTest::gtest_main)
-  if(TARGET cagewarp_render)
-    target_link_libraries(${name} PRIVATE cagewarp_render)
-  endif()
-  target_compile_definitions(${name} PRIVATE ${CAGEWARP_SOURCE_DIR_DEFINE} CAGEWARP_BINARY="$<TARGET_FILE:cagewarp>"
-                                               CAGEWARP_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  cagewarp_test_settings(${name})
+  target_precompile_headers(${name} REUSE_FROM cagewarp_test_pch)
   add_dependencies(${name} cagewarp)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
@@ -107,6 +152,22 @@ endforeach()
 if(TARGET make_assets AND TARGET test_assets)
   add_dependencies(test_assets make_assets)
   target_compile_definitions(test_assets PRIVATE CAGEWARP_MAKE_ASSETS="$<TARGET_FILE:make_assets>")
+endif()
+
+# ---- fuzz targets: one libFuzzer executable per tests/fuzz/fuzz_*.cpp (make fuzz / make test-fuzz) ----
+if(CAGEWARP_FUZZ)
+  file(GLOB FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_*.cpp)
+  add_custom_target(fuzz_targets)
+  foreach(src ${FUZZ_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer -Wall -Wextra)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${name} PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_core)
+    add_dependencies(fuzz_targets ${name})
+  endforeach()
+  add_executable(make_fuzz_corpus ${CMAKE_SOURCE_DIR}/tests/fuzz/make_corpus.cpp)
+  target_link_libraries(make_fuzz_corpus PRIVATE cagewarp_core)
 endif()
 
 # ---- benchmarks (not tests): one executable per tests/bench/bench_*.cpp ----

@@ -1,6 +1,7 @@
 // `cagewarp render`: headless screenshot of a scene (or mesh + cage + pose, or mesh + deformer stack)
-// through EGL — no display needed. The mesh is deformed on the GPU by the binding's weight matrix (the
-// same path as the editor); a deformer stack runs on the CPU (cw::DeformerStack) and its positions go
+// through EGL — no display needed. One image is deformed on the CPU by W bound and applied block by
+// block (deform_cage_streamed: W is never stored); a heatmap and animation frames keep W on the GPU (the
+// same path as the editor). A deformer stack runs on the CPU (cw::DeformerStack); CPU positions go
 // through the renderer's set_deformed_positions. With --frames, frames of the scene's animation
 // (core/scene/scene_animation.h, the same evaluation as export-anim) are rendered with one fixed camera;
 // an animation that only moves the cage keeps W on the GPU and uploads C(t) per frame.
@@ -17,12 +18,15 @@
 #include <string>
 #include <vector>
 
+#include "app/cli_arguments.h"
 #include "app/cli_options.h"
 #include "app/commands.h"
 #include "core/coordinates/cage_binding.h"
+#include "core/coordinates/streamed_cage_deformation.h"
 #include "core/base/error.h"
 #include "core/deformers/deformer_stack.h"
 #include "core/io/mesh_io.h"
+#include "core/io/mesh_materials.h"
 #include "core/base/resources.h"
 #include "core/scene/scene.h"
 #include "core/scene/scene_animation.h"
@@ -64,87 +68,12 @@ const char* const kUsage =
     "  --no-cage           do not draw the cage wireframe and handles\n"
     "  --no-grid           do not draw the ground grid\n"
     "  --wireframe         draw the mesh edges\n"
-    "  --heatmap J         colour the mesh by the weights of control J (viridis)\n"
+    "  --heatmap J         colour the mesh by the weights of control J (viridis; replaces the materials)\n"
+    "  --clay              clay shading instead of the mesh's own materials (glTF base colour factor and\n"
+    "                      texture, or the OBJ's MTL Kd / map_Kd); meshes without materials are always clay\n"
     "  -h, --help          show this help\n"
     "\n"
     "Exit status: 0 on success, 1 on bad input or when no OpenGL 4.1 context can be created.\n";
-
-struct RenderArgs {
-  std::string input, cage, pose, coords, output, stack, frames;
-  double fps = 0;
-  int width = 1280, height = 960;
-  std::string view;
-  bool yaw_given = false, pitch_given = false;
-  float yaw = 0.0f, pitch = 0.0f, zoom = 1.0f;
-  bool no_cage = false, no_grid = false, wireframe = false, help = false;
-  int heatmap = -1;
-};
-
-float parse_float(const std::string& option, const std::string& text) {
-  return static_cast<float>(parse_double(option, text));
-}
-
-void parse_size(const std::string& text, int& w, int& h) {
-  const auto x = text.find_first_of("xX");
-  if (x == std::string::npos) throw Error("--size", "expects WxH (e.g. 1280x960), got '" + text + "'");
-  w = parse_int("--size", text.substr(0, x), 1);
-  h = parse_int("--size", text.substr(x + 1), 1);
-  if (w > 16384 || h > 16384) throw Error("--size", "at most 16384 pixels per side, got '" + text + "'");
-}
-
-RenderArgs parse_args(int argc, char** argv) {
-  RenderArgs a;
-  for (int i = 0; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::string value;
-    bool inline_value = false;
-    if (arg.rfind("--", 0) == 0) {
-      const auto eq = arg.find('=');
-      if (eq != std::string::npos) {
-        value = arg.substr(eq + 1);
-        arg = arg.substr(0, eq);
-        inline_value = true;
-      }
-    }
-    auto next = [&]() -> std::string {
-      if (inline_value) return value;
-      if (i + 1 >= argc) throw Error(arg, "missing value");
-      return argv[++i];
-    };
-    if (arg == "-h" || arg == "--help") a.help = true;
-    else if (arg == "-o" || arg == "--output") a.output = next();
-    else if (arg == "--size") parse_size(next(), a.width, a.height);
-    else if (arg == "--view") { a.view = next(); parse_standard_view(a.view.c_str()); }
-    else if (arg == "--yaw") { a.yaw = parse_float(arg, next()); a.yaw_given = true; }
-    else if (arg == "--pitch") {
-      a.pitch = parse_float(arg, next());
-      if (a.pitch < -89.0f || a.pitch > 89.0f) throw Error(arg, "expects degrees in [-89, 89]");
-      a.pitch_given = true;
-    }
-    else if (arg == "--zoom") {
-      a.zoom = parse_float(arg, next());
-      if (a.zoom <= 0.0f) throw Error(arg, "expects a positive factor");
-    }
-    else if (arg == "--cage") a.cage = next();
-    else if (arg == "--pose") a.pose = next();
-    else if (arg == "--coords") { a.coords = next(); parse_coord_method(a.coords); }
-    else if (arg == "--stack") a.stack = next();
-    else if (arg == "--frames") { a.frames = next(); parse_frame_range(a.frames, "--frames"); }
-    else if (arg == "--fps") {
-      const std::string text = next();
-      a.fps = parse_float(arg, text);
-      if (!(a.fps > 0)) throw Error(arg, "expects a positive number of frames per second, got '" + text + "'");
-    }
-    else if (arg == "--no-cage") a.no_cage = true;
-    else if (arg == "--no-grid") a.no_grid = true;
-    else if (arg == "--wireframe") a.wireframe = true;
-    else if (arg == "--heatmap") a.heatmap = parse_int(arg, next(), 0);
-    else if (!arg.empty() && arg[0] == '-') throw Error(arg, "unknown option (see cagewarp render --help)");
-    else if (a.input.empty()) a.input = arg;
-    else throw Error(arg, "unexpected argument: one SCENE.json or MESH only");
-  }
-  return a;
-}
 
 Scene make_scene(const RenderArgs& a) {
   const bool is_scene = a.input.empty() || lower_extension(a.input) == "json";
@@ -164,55 +93,15 @@ std::string scene_file(const RenderArgs& a) {
   return a.input.empty() ? resource_path("assets/default_scene.json") : a.input;
 }
 
-// Checks an output pattern for --frames: exactly one integer conversion %d or %0Nd (N <= 9), any
-// other '%' written as %%.
-void check_frame_pattern(const std::string& pattern) {
-  int conversions = 0;
-  for (size_t i = 0; i < pattern.size(); ++i) {
-    if (pattern[i] != '%') continue;
-    if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
-      ++i;
-      continue;
-    }
-    size_t j = i + 1;
-    if (j < pattern.size() && pattern[j] == '0') {
-      ++j;
-      if (j < pattern.size() && pattern[j] >= '1' && pattern[j] <= '9') ++j;
-    } else if (j < pattern.size() && pattern[j] >= '1' && pattern[j] <= '9') {
-      ++j;
-    }
-    if (j >= pattern.size() || pattern[j] != 'd')
-      throw Error(pattern, "bad frame pattern: use %d or %0Nd for the frame number (e.g. frame_%04d.png), %% for '%'");
-    ++conversions;
-    i = j;
-  }
-  if (conversions != 1)
-    throw Error(pattern, "--frames needs an output pattern with exactly one frame number, e.g. frame_%04d.png (found " +
-                             std::to_string(conversions) + ")");
-}
-
-std::string frame_file(const std::string& pattern, int frame) {
-  std::vector<char> buffer(pattern.size() + 32);
-  std::snprintf(buffer.data(), buffer.size(), pattern.c_str(), frame);
-  return buffer.data();
-}
-
 }  // namespace
 
 int run_render(int argc, char** argv) {
-  const RenderArgs args = parse_args(argc, argv);
+  const RenderArgs args = parse_render_args(argc, argv);
   if (args.help) {
     std::fputs(kUsage, stdout);
     return 0;
   }
-  if (args.output.empty()) throw Error("-o", "missing output file (cagewarp render ... -o shot.png)");
-  if (lower_extension(args.output) != "png") throw Error(args.output, "output must be a .png file");
   const bool animated = !args.frames.empty();
-  if (animated) check_frame_pattern(args.output);
-  else if (args.fps > 0) throw Error("--fps", "goes with --frames A:B (rendering animation frames)");
-  if (animated && !args.stack.empty())
-    throw Error("--stack", "does not apply to animation frames (like export-anim, frames use the scene's own "
-                           "\"stack\" and its \"stack_keys\")");
   {
     // Fail before binding/rendering when the result could not be written anyway.
     std::error_code ec;
@@ -241,9 +130,12 @@ int run_render(int argc, char** argv) {
     for (int f = first; f <= last; ++f) frame_numbers.push_back(f);
     animation->bind(scene);
     if (args.heatmap >= 0 && scene.has_cage() && !scene.binding_usable()) bind_scene(scene);
-  } else if (scene.has_cage() && !scene.binding_usable()) {
+  } else if (scene.has_cage() && !scene.binding_usable() && args.heatmap >= 0) {
     bind_scene(scene);
   }
+  // One image without a heatmap needs W only once: bound and applied block by block, never stored
+  // (the GPU then draws CPU positions).
+  const bool streamed = !animated && args.heatmap < 0 && scene.has_cage() && !scene.binding_usable();
 
   // Deformed positions per image (CPU; for framing and for non-linear deformers) and posed cages.
   std::vector<Eigen::MatrixXd> positions, cages;
@@ -254,7 +146,10 @@ int run_render(int argc, char** argv) {
     }
   } else {
     Eigen::MatrixXd deformed = scene.mesh->V;
-    if (scene.binding_usable()) deformed = scene.binding->deform(scene.posed_cage);
+    if (streamed)
+      deformed = deform_cage_streamed(scene.mesh->V, *scene.cage, scene.posed_cage, scene.method, scene.bind_options).V;
+    else if (scene.binding_usable())
+      deformed = scene.binding->deform(scene.posed_cage);
     // Non-linear deformers run on the CPU after the cage; the GPU draws their result (identity W).
     if (scene.stack) deformed = scene.stack->apply(deformed, scene.mesh->F);
     positions.push_back(std::move(deformed));
@@ -275,6 +170,11 @@ int run_render(int argc, char** argv) {
   Renderer renderer;
   const Mesh& mesh = *scene.mesh;
   renderer.set_mesh(mesh);
+  if (!args.clay) {
+    const MeshMaterials materials = read_mesh_materials(mesh);
+    for (const std::string& w : materials.warnings) std::fprintf(stderr, "cagewarp: warning: %s\n", w.c_str());
+    renderer.set_materials(mesh, materials);
+  }
   if (gpu_weights) renderer.set_weights(scene.binding->W);
   const bool draw_cage = scene.has_cage() && !args.no_cage;
   if (draw_cage) {

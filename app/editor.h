@@ -14,11 +14,18 @@
 #include <string>
 #include <vector>
 
+#include "app/autosave.h"
 #include "app/cage_generator_job.h"
+#include "app/document_state.h"
 #include "app/edit_commands.h"
 #include "app/editor_binder.h"
 #include "app/editor_skin.h"
+#include "app/recovery_files.h"
 #include "app/script.h"
+#include "core/io/mesh_materials.h"
+#include "app/tools/viewport_tool.h"
+#include "app/transform/transform.h"
+#include "app/transform/transform_convert.h"
 #include "core/scene/scene.h"
 #include "render/camera.h"
 #include "render/context.h"
@@ -29,6 +36,7 @@ namespace cw::app {
 class Editor {
  public:
   Editor(WindowContext& window, Renderer& renderer, float ui_scale);
+  ~Editor();
 
   // Replaces the document (history cleared). The camera frames the scene unless it has one.
   void open_document(Scene scene);
@@ -36,13 +44,46 @@ class Editor {
   void frame();
   bool wants_quit() const { return quit_; }
   // True while something changes on its own (a bind or cage generation in progress, a drag): keep drawing frames.
-  bool animating() const { return binder_.pending() || cage_job_.pending() || drag_ != Drag::None || playing_; }
+  bool animating() const {
+    return binder_.pending() || cage_job_.pending() || drag_ != Drag::None || playing_ || transform_;
+  }
 
   // Scripted mode: runs `commands` one per frame (waiting for binds), then returns the exit code.
   int run_script(const std::vector<ScriptCommand>& commands, const std::string& script_path);
 
+  // ---- no lost work (app/editor_document.cpp) ----
+  // Quit, New (the bundled default scene, untitled) and Open (a path, or the file dialog) ask Save /
+  // Discard / Cancel first while the document is modified (DocumentState: follows the undo history).
+  enum class GuardedAction { Quit, New, Open };
+  void request(GuardedAction action, const std::string& path = "");
+  enum class PromptAnswer { Save, Discard, Cancel };
+  void answer_prompt(PromptAnswer answer);  // throws cw::Error when no prompt is open or saving fails
+  // The window's close button: the window stays open (glfwSetWindowShouldClose(false)) until answered.
+  void on_window_close();
+  // Starts this process's recovery session (app/recovery_files.h) in the recovery folder and looks for
+  // a crashed one to offer; autosave after `autosave_delay` idle seconds (0 = off). Never throws: a
+  // folder that cannot be used turns autosave off with a status message.
+  void start_recovery(double autosave_delay);
+  // The window title and the autosave, every frame and every idle wake-up of the main loop.
+  void document_tick();
+  // The crashed session on offer becomes the document (modified, saved back to its own file); our own
+  // recovery file is written before the old one is removed. Throws cw::Error when there is none.
+  void restore_crashed_session();
+  void discard_crashed_session();
+
   // Files dropped on the window (GLFW drop callback) are queued and handled next frame.
   void queue_dropped_file(const std::string& path) { dropped_.push_back(path); }
+  // Mouse buttons as GLFW reports them (button callback; moves while a button is held), queued with
+  // the cursor position of the moment: Dear ImGui 1.86 polls once per frame, so a press would be
+  // picked where the cursor is at the next frame and a press, move and release within one slow frame
+  // would be lost. The next frame handles every queued event in order.
+  struct MouseEvent {
+    enum class Kind { Press, Move, Release } kind = Kind::Move;
+    int button = 0;  // 0 left, 1 right, 2 middle
+    bool shift = false, ctrl = false, alt = false;
+    glm::vec2 position{0};  // window pixels
+  };
+  void queue_mouse_event(const MouseEvent& event) { mouse_events_.push_back(event); }
 
   // ---- actions (UI, keyboard and scripts use these; they throw cw::Error) ----
   void execute(std::unique_ptr<EditCommand> command, bool mergeable = false);
@@ -112,6 +153,44 @@ class Editor {
   void reset_skeleton_pose();
   const SkinState& skin() const { return skin_; }
 
+  // ---- transforms of the active tool's points (app/editor_transform.cpp, app/transform/) ----
+  // G / R / S: a modal transform of the selected handles (Cage tool) or lattice / polyline point
+  // (Points tool) about the pivot, with soft selection and mirror; confirm = one undo step, cancel
+  // restores the points exactly. Throws when there is nothing to transform.
+  void begin_transform(TransformKind kind);
+  void confirm_transform();
+  void cancel_transform();
+  bool transforming() const { return transform_ != nullptr; }
+  TransformSession* transform_session() { return transform_.get(); }
+  void update_transform_mouse(const glm::vec2& mouse);  // window pixels
+  // Scripts and panels: the same transform applied at once (one undo step); verb move|rotate|scale.
+  void transform_selection(const AffineMap& map, const std::string& verb);
+  Eigen::Vector3d transform_pivot() const;  // the selection's centroid, or the active (last selected) point
+  void set_soft_selection(bool on, int rings, double k);
+  void set_mirror(int axis);  // 0..2, -1 = off
+  int mirror_partner_count() const;
+  // Cage handle selection by the cage's polygon edges.
+  void select_linked();
+  void grow_selection();
+  void shrink_selection();
+  void invert_selection();
+  void select_face_at(float x, float y, bool add);  // the front-most cage face under a window pixel
+  // Locked handles keep their positions through every drag and transform (soft selection and mirror
+  // included); view state like the selection.
+  void lock_selection();
+  void unlock_all() { locked_.clear(); }
+  bool locked(int handle) const { return handle >= 0 && size_t(handle) < locked_.size() && locked_[size_t(handle)]; }
+  std::vector<int> unlocked(const std::vector<int>& handles) const;
+  // Hidden handles (H / Alt+H) are not drawn, picked, hovered or selected, and stay put like locked
+  // ones, yet still deform the mesh at their positions; view state of the current cage, not saved
+  // (like the locks). Unhiding selects the handles it brings back, as Blender does.
+  void hide_selection();
+  void unhide_all();
+  bool hidden(int handle) const {
+    return hidden_cage_ == scene_.cage && handle >= 0 && size_t(handle) < hidden_.size() && hidden_[size_t(handle)];
+  }
+  std::vector<int> hidden_handles() const;
+
   // ---- comparison view / 2D view ----
   // Side-by-side panels with one synchronised camera: "original" (the rest mesh and cage) and/or
   // coordinate methods on the same posed cage (bound off-thread on first use). Empty = off.
@@ -126,6 +205,7 @@ class Editor {
   void sync_renderer();
   // sync_renderer's steps (app/editor.cpp)
   void sync_mesh_and_cage();
+  void show_scene_mesh();  // renderer_.set_mesh + the mesh's materials
   void leave_comparison();
   bool sync_stack_state();
   void upload_stack_deformation();
@@ -154,8 +234,7 @@ class Editor {
   void draw_deformer_panel();
   void draw_add_deformer_buttons();                                                   // in draw_deformer_panel
   void draw_deformer_params(int i, const nlohmann::json& e, const std::string& type);  // of stack entry i
-  void draw_pick_panel();
-  void draw_lattice_overlay();
+  void draw_pick_panel();  // the Tools section: the tool choice and the active tool's panel
   void draw_skin_panel();
   void draw_skin_overlay();
   void draw_timeline();
@@ -178,7 +257,6 @@ class Editor {
   // Lattice of stack entry `entry` (editor-placed, "fit": "box") and its posed points; false if none.
   bool lattice_points(int entry, Eigen::MatrixXd& points, std::array<int, 3>& dims) const;
   int pick_lattice_point(float x, float y) const;
-  bool begin_tool_drag(const glm::vec2& mouse);  // left press in the Pull / Lattice tools
   void run_deformer_script_command(const ScriptCommand& c);  // add-deformer, set-param, pick, ...
   // run_script's other verbs by theme; each returns false for a verb that is not its own
   bool run_scene_script_command(const ScriptCommand& c);     // select, drag, undo, method, open, ...
@@ -186,6 +264,9 @@ class Editor {
   bool run_skin_script_command(const ScriptCommand& c);      // app/editor_skin_ui.cpp
   bool run_timeline_script_command(const ScriptCommand& c);  // app/editor_timeline.cpp
   bool run_cage_script_command(const ScriptCommand& c);      // generate-cage (app/editor_cage.cpp)
+  bool run_document_script_command(const ScriptCommand& c);  // autosave, restore, prompts (app/editor_document.cpp)
+  bool run_transform_script_command(const ScriptCommand& c);  // rotate, scale, soft-select, ... (app/editor_transform.cpp)
+  static bool allowed_during_transform(const std::string& verb);
   void sync_cage_generation();  // per frame: takes the finished generation's result
   // A generated cage for the current mesh is on screen instead of the scene's (handles not pickable).
   bool previewing_cage() const {
@@ -195,6 +276,12 @@ class Editor {
   Eigen::VectorXd falloff_values() const;  // the pending pick's falloff per vertex
   void draw_file_dialog();
   void draw_popups();
+  void draw_document_prompts();  // unsaved changes, crash recovery (app/editor_document.cpp)
+  void draw_autosave_setting();  // in the File menu
+  void perform(GuardedAction action, const std::string& path);
+  void write_recovery();
+  // The document as a file would hold it: the camera as shown, the skeleton in "animation".
+  Scene document_snapshot() const;
   void capture_screenshot(int fb_width, int fb_height);
 
   // helpers
@@ -229,6 +316,8 @@ class Editor {
 
   // what the renderer currently holds
   std::shared_ptr<const Mesh> shown_mesh_, shown_cage_;
+  std::shared_ptr<const Mesh> materials_mesh_;  // the mesh materials_ was read from
+  MeshMaterials materials_;
   std::shared_ptr<const CageBinding> shown_binding_;
   Eigen::MatrixXd shown_pose_;
   bool shown_stack_ = false;
@@ -281,6 +370,19 @@ class Editor {
   std::string modal_error_;
   double frame_ms_ = 0.0;
 
+  // no lost work
+  DocumentState document_;
+  AutosaveSchedule autosave_;
+  std::unique_ptr<RecoverySession> recovery_;  // null: autosave off (no usable folder)
+  std::unique_ptr<CrashedSession> crashed_;    // on offer for restoring
+  std::string recovery_folder_, autosave_error_, shown_title_;
+  struct PendingAction {
+    GuardedAction action;
+    std::string path;
+  };
+  std::optional<PendingAction> prompt_;     // waiting for Save / Discard / Cancel
+  std::optional<PendingAction> save_then_;  // after the Save dialog of an untitled document
+
   // comparison / 2D view
   bool compare_original_ = false;
   std::vector<CoordMethod> compare_methods_;
@@ -323,14 +425,57 @@ class Editor {
   int lattice_entry_ = -1;     // stack entry whose points are shown/dragged
   int lattice_point_ = -1;     // selected lattice point
 
-  enum class Drag { None, Orbit, Pan, Handles, Box, Pull, LatticePoint, Joint };
+  // The viewport tools (app/tools/), one per Tool, and box select; a left drag goes to one of them.
+  friend class CageHandlesTool;
+  friend class PickPullTool;
+  friend class PointsTool;
+  friend class SkinJointsTool;
+  friend class BoxSelectTool;
+  std::map<Tool, std::unique_ptr<ViewportTool>> tools_;
+  // transforms (app/editor_transform.cpp)
+  std::unique_ptr<PointConverter> transform_converter() const;  // the active tool's kind of point
+  std::vector<int> transform_indices() const;                     // its selected points
+  Eigen::VectorXd transform_weights(const PointConverter& kind, const std::vector<int>& selection) const;
+  MirrorPairs mirror_pairs(const PointConverter& kind) const;
+  void handle_transform_input();  // while transforming: mouse, keys, wheel
+  void draw_transform_overlay();  // the gizmo and the soft selection's weights
+  void draw_transform_panel();    // in the Cage and Points tools' panels
+  std::array<glm::vec2, 3> gizmo_tips(const Eigen::Vector3d& pivot, std::array<bool, 3>& front) const;
+  int gizmo_axis_at(const glm::vec2& mouse) const;  // the gizmo axis tip under a window pixel, -1 none
+  void begin_gizmo_drag(int axis);                  // a constrained grab, confirmed on release
+  std::unique_ptr<TransformSession> transform_;
+  std::unique_ptr<PointConverter> transform_kind_;
+  std::string transform_verb_;
+  Eigen::MatrixXd transform_saved_pose_;               // the scene as it was: restored bit for bit on cancel
+  std::shared_ptr<const DeformerStack> transform_saved_stack_;
+  glm::vec2 transform_mouse_start_{0};
+  bool transform_from_drag_ = false;                   // started by a gizmo drag: confirmed on release
+  glm::vec2 script_mouse_offset_{0};                   // transform-mouse: the mouse from where it started
+  struct SoftSelection {
+    bool on = false;
+    int rings = 2;       // n
+    double k = 1.0;
+    bool euclidean = false;
+    double radius = 0.0;  // Euclidean mode; 0 = 20% of the points' diagonal
+  } soft_;
+  int mirror_axis_ = -1;
+  std::vector<char> locked_;  // per cage handle
+  std::vector<char> hidden_;  // per handle of hidden_cage_ (another cage: none hidden)
+  std::shared_ptr<const Mesh> hidden_cage_;
+  bool pivot_active_ = false;  // pivot = the last selected point instead of the centroid
+  std::unique_ptr<ViewportTool> box_tool_;
+  ViewportTool* tool_dragging_ = nullptr;  // set while drag_ == Drag::Tool
+  bool dragging_tool(Tool tool) const { return drag_ == Drag::Tool && tool_dragging_ == tools_.at(tool).get(); }
+  void end_tool_drag();  // cancels a live tool drag (new document)
+
+  enum class Drag { None, Orbit, Pan, Tool };
   Drag drag_ = Drag::None;
+  int drag_button_ = 0;
+  std::vector<MouseEvent> mouse_events_;  // since the last frame
+  void viewport_press(const MouseEvent& press);  // handle_viewport_input's steps
+  void viewport_motion(const glm::vec2& mouse, const MouseEvent* release, float wheel = 0.0f);
   glm::vec2 press_pos_{0}, last_mouse_{0};
   bool drag_moved_ = false;
-  Eigen::Vector3d drag_anchor_ = Eigen::Vector3d::Zero();   // centroid at drag start
-  Eigen::Vector3d drag_start_hit_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d drag_applied_ = Eigen::Vector3d::Zero();  // translation applied so far
-  bool box_add_ = false;
 
   // file dialog
   enum class FileAction { Open, LoadMesh, LoadCage, LoadPose, SaveScene, Export, Screenshot, ExportAnimation };
@@ -346,7 +491,8 @@ class Editor {
   void run_file_action(FileAction action, const std::string& path);
 };
 
-// Parses `cagewarp [SCENE.json | MESH [--cage CAGE]] [--script FILE] [--size WxH]` and runs the editor.
+// Parses `cagewarp [SCENE.json | MESH [--cage CAGE]] [--script FILE] [--size WxH] [--autosave SECONDS]`
+// and runs the editor.
 int run_editor_main(int argc, char** argv);
 
 }  // namespace cw::app

@@ -121,13 +121,20 @@ std::string file_name(const std::string& path) { return path.empty() ? "" : fs::
 }  // namespace
 
 void Editor::draw_ui() {
+  // A modal transform owns the scene until it is confirmed or cancelled: no other edit meanwhile.
+  const bool modal = transforming();
+  ImGui::BeginDisabled(modal);
   draw_menu_bar();
   draw_inspector();
+  ImGui::EndDisabled();
   draw_status_bar();
   draw_heatmap_legend();
-  draw_lattice_overlay();
+  for (const auto& [tool, t] : tools_) t->overlay();
+  draw_transform_overlay();
   draw_skin_overlay();
+  ImGui::BeginDisabled(modal);
   draw_timeline();
+  ImGui::EndDisabled();
   draw_comparison_labels();
   draw_cage_preview_label();
   draw_file_dialog();
@@ -137,6 +144,7 @@ void Editor::draw_ui() {
 void Editor::draw_menu_bar() {
   if (!ImGui::BeginMainMenuBar()) return;
   if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("New")) request(GuardedAction::New);
     if (ImGui::MenuItem("Open scene or mesh…", "Ctrl+O")) open_file_dialog(FileAction::Open);
     ImGui::Separator();
     if (ImGui::MenuItem("Load mesh…")) open_file_dialog(FileAction::LoadMesh);
@@ -153,7 +161,9 @@ void Editor::draw_menu_bar() {
       open_file_dialog(FileAction::ExportAnimation);
     if (ImGui::MenuItem("Save screenshot…")) open_file_dialog(FileAction::Screenshot);
     ImGui::Separator();
-    if (ImGui::MenuItem("Quit", "Ctrl+Q")) quit_ = true;
+    draw_autosave_setting();
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) request(GuardedAction::Quit);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Edit")) {
@@ -165,7 +175,7 @@ void Editor::draw_menu_bar() {
     if (ImGui::MenuItem("Select all", "Ctrl+A", false, scene_.has_cage())) {
       std::vector<int> all(size_t(scene_.cage_vertex_count()));
       for (size_t i = 0; i < all.size(); ++i) all[i] = int(i);
-      scene_.selection = all;
+      select(all, false);
     }
     if (ImGui::MenuItem("Select none", "Esc")) scene_.selection.clear();
     if (ImGui::MenuItem(skin_.present() ? "Reset skeleton pose" : "Reset pose", nullptr, false,
@@ -188,7 +198,7 @@ void Editor::draw_menu_bar() {
     ImGui::MenuItem("Cage", nullptr, &st.show_cage);
     ImGui::MenuItem("Handles", nullptr, &st.show_handles);
     ImGui::MenuItem("Ground grid", nullptr, &st.show_grid);
-    ImGui::MenuItem("Weight heatmap", "H", &show_heatmap_);
+    ImGui::MenuItem("Weight heatmap", "W", &show_heatmap_);
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("Help")) {
@@ -197,7 +207,8 @@ void Editor::draw_menu_bar() {
         "Click a handle: select      Shift+click: add/remove      Ctrl+drag or B+drag: box select\n"
         "Drag a selected handle: move in the view plane (hold X, Y or Z for that axis)\n"
         "Skin tool: click a joint to select it, drag it to turn the bone about the view axis\n"
-        "F / Home: frame all      .: frame selection      H: heatmap      Esc: select none\n"
+        "F / Home: frame all      .: frame selection      W: heatmap      Esc: select none\n"
+        "H: hide the selected handles      Alt+H: unhide all (selected)\n"
         "Ctrl+Z: undo      Ctrl+Shift+Z / Ctrl+Y: redo      Drop a .json or mesh file on the window to open it");
     ImGui::EndMenu();
   }
@@ -364,10 +375,10 @@ void Editor::draw_selection_panel() {
     ImGui::SetNextItemWidth(-1);
     if (ImGui::DragFloat3("##pos", v, speed, 0, 0, "%.3f")) {
       const Eigen::Vector3d delta = Eigen::Vector3d(v[0], v[1], v[2]) - c;
-      if (sel.size() == 1)
+      if (sel.size() == 1 && !locked(sel[0]))
         attempt([&] { execute(make_set_position(scene_, sel[0], Eigen::Vector3d(v[0], v[1], v[2])), true); });
-      else
-        attempt([&] { execute(make_move_handles(scene_, sel, delta), true); });
+      else if (sel.size() > 1)
+        attempt([&] { execute(make_move_handles(scene_, unlocked(sel), delta), true); });
     }
     if (ImGui::IsItemDeactivated()) history_.close_merge();
     if (ImGui::Button("Frame selection")) frame_selection();
@@ -388,7 +399,11 @@ void Editor::draw_display_panel() {
   ImGui::Checkbox("Handles", &st.show_handles);
   ImGui::Checkbox("Ground grid", &st.show_grid);
   ImGui::SameLine(panel_w_ * 0.5f);
-  ImGui::Checkbox("Heatmap (H)", &show_heatmap_);
+  ImGui::Checkbox("Heatmap (W)", &show_heatmap_);
+  if (renderer_.has_materials()) {
+    ImGui::Checkbox("Materials", &st.show_materials);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("The mesh's own base colours and textures; off: clay. A heatmap replaces both.");
+  }
   if (show_heatmap_) {
     int cm = st.colormap == Colormap::Viridis ? 0 : 1;
     ImGui::SetNextItemWidth(-1);
@@ -518,7 +533,7 @@ void Editor::open_file_dialog(FileAction action) {
 
 void Editor::run_file_action(FileAction action, const std::string& path) {
   switch (action) {
-    case FileAction::Open: open_path(path); break;
+    case FileAction::Open: request(GuardedAction::Open, path); break;  // asks first when modified
     case FileAction::LoadMesh: execute(make_load_mesh(scene_, path)); break;
     case FileAction::LoadCage: execute(make_load_cage(scene_, path)); break;
     case FileAction::LoadPose: execute(make_load_pose(scene_, path)); break;
@@ -706,6 +721,7 @@ void Editor::draw_popups() {
     if (ImGui::Button("Not now", ImVec2(100 * ui_scale_, 0))) close();
     ImGui::EndPopup();
   }
+  draw_document_prompts();
 }
 
 }  // namespace cw::app

@@ -19,17 +19,18 @@
 //                               at most N triangles, OFFSET the clearance as a fraction of the mesh's diagonal
 //                               (default 0 = automatic), symmetry default auto; runs on the editor's worker
 //                               (frames are drawn meanwhile), then is accepted as one undo step
-//   open PATH                   open a scene (.json) or a mesh
+//   open PATH                   open a scene (.json) or a mesh (at once; `request open PATH` asks first)
 //   load-cage PATH | load-pose PATH
 //   camera YAW PITCH [DISTANCE] orbit camera angles in degrees
 //   frame-all | frame-selection
 //   heatmap on|off              show the first selected handle's weights
+//   materials on|off            the mesh's own materials (default on) or clay shading
 //   export PATH                 deformed mesh (.glb, .gltf or .obj)
 //   export-animation PATH       the timeline as morph targets (.glb or .gltf)
 //   export-animation-skin K PATH  the cage-pose timeline as a skin with K = 4 or 8 fitted influences
 //   screenshot PATH             the whole window as PNG
 //   save-scene PATH
-//   wait N                      render N frames
+//   wait N                      render N frames (at most 100000)
 //   expect-selected N           fail unless exactly N handles are selected (for tests)
 //   check-gpu                   fail unless the GPU-deformed positions equal the CPU W*C (export)
 //   add-deformer TYPE [K=V ...] twist | taper | bend | lattice, appended to the stack (after the cage);
@@ -59,7 +60,39 @@
 //   pose-joint J AX AY AZ DEG   joint J's local rotation as axis and degrees (absolute)
 //   drag-joint J DX DY          press on joint J, drag the mouse to its drawn tip + (DX, DY) pixels: the
 //                               joint turns about the view axis so the tip follows (one undo step)
-//   quit
+//   autosave SECONDS            autosave after SECONDS idle after a change (0 = off; --autosave on the command line)
+//   wait-autosave               render frames until the current state is in the recovery file (app/recovery_files.h)
+//   simulate-crash              the process kills itself with SIGKILL (no clean-up: the recovery file stays)
+//   restore-session | discard-session   answer the crash-recovery offer (fails when nothing is offered)
+//   expect-recovery offered|none
+//   close-window                the window's close button (asks first when there are unsaved changes)
+//   request quit|new|open PATH  as File > Quit / New / Open would: asks Save / Discard / Cancel when modified
+//   answer save|discard|cancel  answer that prompt; expect-prompt yes|no; expect-modified yes|no (and the title)
+//   mouse-gesture X0 Y0 X1 Y1 [shift|ctrl]   left press at (X0, Y0), four moves to (X1, Y1) and release,
+//                               queued as GLFW delivers them and handled within one frame (window pixels)
+//   drag-handle-gesture I DX DY the same from where handle I is drawn, by (DX, DY) pixels
+//   rotate AX AY AZ DEG         turn the selection (Cage tool: handles; Points tool: the point) about its
+//                               centroid (or the active point, `pivot active`) around the world axis
+//                               (AX, AY, AZ) by DEG degrees (one undo step); soft selection and mirror apply
+//   scale S | scale SX SY SZ    scale the selection about its centroid (world axes); one undo step
+//   soft-select N K | soft-select off   proportional editing: a point r polygon edges from the nearest
+//                               selected one moves by S(r) (core/deformers/soft_selection.h) times the
+//                               motion; applies to drag, rotate, scale and the G/R/S transforms
+//   soft-select-euclidean R K   the same with t = distance / R instead of r / (N+1)
+//   mirror x|y|z|off            mirror editing across the rest cage's bounding-box centre plane
+//   expect-mirror-partners N    fail unless N points have a mirror partner (on-plane points count)
+//   pivot centroid|active       the transforms' pivot: the centroid, or the last selected point
+//   select-linked | grow | shrink | select-invert   handle selection over the cage's polygon edges
+//   lock | unlock               lock the selected handles (they keep their positions through drags and
+//                               transforms, soft selection and mirror included) | unlock every handle
+//   hide | unhide               hide the selected handles (not drawn, picked or selected; they stay put
+//                               but still deform the mesh) | show every hidden one again, selected
+//   transform grab|rotate|scale the modal G / R / S transform, as the keys start it (mouse at the window
+//                               centre); then transform-axis x|y|z (X / Y / Z keys; twice = local),
+//                               transform-type NUMBER (typed digits), transform-mouse DX DY (the mouse
+//                               that many pixels from where it started), transform-wheel STEPS (soft
+//                               selection rings), transform-confirm (Enter) or transform-cancel (Esc)
+//   quit                        exit at once (no prompt)
 #include <string>
 #include <vector>
 

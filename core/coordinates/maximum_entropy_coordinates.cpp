@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/base/error.h"
-#include "core/base/parallel_chunks.h"
+#include "core/base/thread_count.h"
 #include "core/geometry/mesh.h"
 
 namespace cw {

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "core/base/error.h"
-#include "core/base/parallel_chunks.h"
+#include "core/base/thread_count.h"
 #include "core/coordinates/spherical_polygon.h"
 
 namespace cw {

@@ -19,6 +19,15 @@
 namespace cw {
 
 std::string read_file_bytes(const std::string& path) {
+  // A name with a NUL byte would open a shorter path; a folder opens, but seeking to its end gives a
+  // size in the exabytes (found by fuzz_obj: `mtllib` followed by NUL bytes named the OBJ's folder).
+  if (path.find('\0') != std::string::npos) {
+    std::string shown;
+    for (char c : path) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+    throw Error(shown, "file name contains a NUL byte");
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "cannot read file: it is a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, std::string("cannot open file: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);
@@ -70,6 +79,7 @@ class ObjParser {
   Mesh parse() {
     const char* p = text_.data();
     const char* const end = p + text_.size();
+    reserve_for_lines(p, end);
     while (p < end) {
       const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
       if (!eol) eol = end;
@@ -81,6 +91,30 @@ class ObjParser {
   }
 
  private:
+  // Capacities from one cheap pass over the line starts (an estimate: statements indented or split
+  // by a backslash are not counted), so that the vectors do not grow, copy and page-fault their way up.
+  void reserve_for_lines(const char* p, const char* end) {
+    size_t v = 0, vt = 0, vn = 0, f = 0;
+    while (p < end) {
+      const char* eol = static_cast<const char*>(std::memchr(p, '\n', static_cast<size_t>(end - p)));
+      if (!eol) eol = end;
+      if (eol - p >= 2 && p[0] == 'v') {
+        v += is_space(p[1]) ? 1 : 0;
+        vt += p[1] == 't' ? 1 : 0;
+        vn += p[1] == 'n' ? 1 : 0;
+      } else if (eol - p >= 2 && p[0] == 'f' && is_space(p[1])) {
+        ++f;
+      }
+      p = eol + 1;
+    }
+    positions_.reserve(3 * v);
+    uvs_.reserve(2 * vt);
+    normals_.reserve(3 * vn);
+    for (Polygons* faces : {&F_, &FUV_, &FN_}) faces->reserve(f);
+    face_material_.reserve(f);
+    face_lines_.reserve(f);
+  }
+
   [[noreturn]] void fail(const std::string& problem) const {
     throw Error(path_ + ":" + std::to_string(line_), problem);
   }
@@ -153,7 +187,14 @@ class ObjParser {
   }
 
   void parse_face(LineCursor& c) {
-    std::vector<int> fv, fuv, fn;
+    // Corners gather in reused buffers; each face then takes one allocation of its exact size per
+    // channel (growing three fresh vectors per face was a third of the parse time).
+    std::vector<int>& fv = corner_v_;
+    std::vector<int>& fuv = corner_vt_;
+    std::vector<int>& fn = corner_vn_;
+    fv.clear();
+    fuv.clear();
+    fn.clear();
     bool all_uv = true, all_n = true;
     while (!c.at_end()) {
       std::string_view corner = c.token();
@@ -178,12 +219,10 @@ class ObjParser {
         all_n = false;
     }
     if (fv.size() < 3) fail("face has " + std::to_string(fv.size()) + " vertices (at least 3 needed)");
-    if (!all_uv) fuv.clear();
-    if (!all_n) fn.clear();
-    F_.push_back(std::move(fv));
+    F_.emplace_back(fv.begin(), fv.end());
     face_material_.push_back(material_);
-    FUV_.push_back(std::move(fuv));
-    FN_.push_back(std::move(fn));
+    FUV_.emplace_back(all_uv ? fuv.begin() : fuv.end(), fuv.end());
+    FN_.emplace_back(all_n ? fn.begin() : fn.end(), fn.end());
     face_lines_.push_back(line_);
   }
 
@@ -241,6 +280,7 @@ class ObjParser {
   std::vector<double> positions_, uvs_, normals_;
   Polygons F_, FUV_, FN_;
   std::vector<int> face_lines_;
+  std::vector<int> corner_v_, corner_vt_, corner_vn_;
   std::string material_;
 };
 
@@ -248,7 +288,8 @@ class ObjParser {
 // existing file (names with spaces), else its blank-separated names.
 std::vector<std::string> library_files(std::string statement, const std::filesystem::path& folder) {
   std::replace(statement.begin(), statement.end(), '\\', '/');
-  if (std::filesystem::is_regular_file(folder / statement)) return {(folder / statement).lexically_normal().string()};
+  std::error_code ec;  // a name too long for the file system is just not a file here
+  if (std::filesystem::is_regular_file(folder / statement, ec)) return {(folder / statement).lexically_normal().string()};
   std::vector<std::string> files;
   std::istringstream names(statement);
   for (std::string name; names >> name;) files.push_back((folder / name).lexically_normal().string());
