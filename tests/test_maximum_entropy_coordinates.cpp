@@ -9,7 +9,10 @@
 
 #include "core/coordinates/cage_binding.h"
 #include "core/coordinates/maximum_entropy_coordinates.h"
+#include "core/base/resources.h"
+#include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/quad_mean_value_coordinates.h"
+#include "core/io/obj_io.h"
 #include "tests/cage_samples.h"
 #include "tests/test_util.h"
 
@@ -51,6 +54,30 @@ TEST(Mec, NonNegativeWithLinearPrecisionInsideAndNearTheSurface) {
       EXPECT_LT((Wq - cw::maximum_entropy_coordinates_reference(cage.V, Q, prior_q)).cwiseAbs().maxCoeff(), 1e-7);
     }
   }
+}
+
+// The creature in its concave cage (the default scene) with the MVC prior: where a few MVC weights are
+// slightly negative, Newton ends with predicted decreases below the dual's rounding. Armijo alone then
+// stalled just above the tolerance (319 of its 22,884 vertices kept the prior's row, with negative
+// weights). Every vertex must converge, non-negative, in a few iterations.
+TEST(Mec, ConvergesOnTheDefaultSceneWhereArmijoSeesOnlyRounding) {
+  const Mesh mesh = cw::read_obj(cw::resource_path("assets/creature.obj"));
+  const Mesh cage = cw::read_obj(cw::resource_path("assets/creature_cage.obj"));
+  MatrixXd P(3 + mesh.V.rows() / 40, 3);
+  P.row(0) = mesh.V.row(160);  // vertices that stalled
+  P.row(1) = mesh.V.row(175);
+  P.row(2) = mesh.V.row(284);
+  for (Eigen::Index i = 3; i < P.rows(); ++i) P.row(i) = mesh.V.row(40 * (i - 3));
+  const MatrixXd prior = cw::mean_value_coordinates(cage.V, cw::triangulate(cage.F), P);
+  ASSERT_LT(prior.topRows(3).minCoeff(), 0.0) << "the test needs points with negative prior weights";
+  cw::MecReport report, ref_report;
+  const MatrixXd W = cw::maximum_entropy_coordinates(cage.V, P, prior, &report);
+  const MatrixXd R = cw::maximum_entropy_coordinates_reference(cage.V, P, prior, &ref_report);
+  EXPECT_EQ(report.failed, 0);
+  EXPECT_EQ(ref_report.failed, 0);
+  EXPECT_LE(report.max_iterations, 10);
+  expect_mec(W, cage, P, "creature");
+  EXPECT_LT((W - R).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 // The prior matters (MEC is the closest distribution to it), the symmetric centre does not move.

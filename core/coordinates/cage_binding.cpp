@@ -149,15 +149,53 @@ static Polygons tri_quad_faces(const Mesh& cage, const std::string& method, std:
   return faces;
 }
 
+static bool all_triangles(const Polygons& faces) {
+  return std::all_of(faces.begin(), faces.end(), [](const auto& f) { return f.size() == 3; });
+}
+
+// MVC weights of V by the SIMD kernel, which counts the points outside the cage on the way.
+static Eigen::MatrixXd mvc_weights(const Eigen::MatrixXd& V, const Mesh& cage, CageBinding& binding,
+                                   const BindOptions& options, const ProgressFn& progress) {
+  Eigen::VectorXd winding;
+  Eigen::MatrixXd W = mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress, &winding);
+  binding.outside_count = count_outside(winding);
+  return W;
+}
+
 // QMVC weights of V (the prior of mec too, then named so in messages). All-triangle cages go to the SIMD
 // MVC kernel: QMVC is MVC on triangles (test_quad_mean_value_coordinates).
 static Eigen::MatrixXd qmvc_weights(const Eigen::MatrixXd& V, const Mesh& cage, CageBinding& binding,
                                     const std::string& method, const BindOptions& options, const ProgressFn& progress) {
   const Polygons faces = tri_quad_faces(cage, method, binding.warnings);
-  const bool all_triangles = std::all_of(faces.begin(), faces.end(), [](const auto& f) { return f.size() == 3; });
-  if (all_triangles && options.qmvc_samples >= 1 && options.qmvc_samples <= 256)
-    return mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress);
+  if (all_triangles(faces) && options.qmvc_samples >= 1 && options.qmvc_samples <= 256)
+    return mvc_weights(V, cage, binding, options, progress);
   return quad_mean_value_coordinates(cage.V, faces, V, options.qmvc_samples, options.threads, progress);
+}
+
+// W of the methods on polygon faces (qmvc, smvc, mec), with mec's report and warnings in `binding`.
+static Eigen::MatrixXd polygon_face_weights(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method,
+                                            const BindOptions& options, const ProgressFn& progress,
+                                            CageBinding& binding) {
+  if (method == CoordMethod::QuadMeanValue) return qmvc_weights(V, cage, binding, "qmvc", options, progress);
+  if (method == CoordMethod::SphericalMeanValue) {
+    // On an all-triangle cage SMVC is MVC (test_spherical_mean_value_coordinates): the SIMD MVC kernel.
+    if (all_triangles(cage.F)) return mvc_weights(V, cage, binding, options, progress);
+    return spherical_mean_value_coordinates(cage.V, cage.F, V, options.threads, progress);
+  }
+  Eigen::MatrixXd prior;
+  if (options.mec_prior == CoordMethod::QuadMeanValue)
+    prior = qmvc_weights(V, cage, binding, "mec", options, {});
+  else if (options.mec_prior == CoordMethod::MeanValue)
+    prior = mvc_weights(V, cage, binding, options, {});
+  else
+    throw Error("mec: the prior must be qmvc or mvc, not " + coord_method_name(options.mec_prior));
+  Eigen::MatrixXd W = maximum_entropy_coordinates(cage.V, V, prior, &binding.mec, options.threads, progress);
+  if (binding.mec.failed > 0)
+    binding.warnings.push_back("mec: Newton did not converge for " + std::to_string(binding.mec.failed) + " of " +
+                               std::to_string(binding.mec.points) +
+                               " points (outside the convex hull of their prior's support); they keep the " +
+                               coord_method_name(options.mec_prior) + " coordinates");
+  return W;
 }
 
 // Planar cages (one polygon face, constant z): every 2D method; mesh z is ignored by the weights.
@@ -244,38 +282,16 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
 
   switch (method) {
     case CoordMethod::QuadMeanValue:
-      binding.W = WeightMatrix::from_dense(qmvc_weights(V, cage, binding, "qmvc", options, progress));
-      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
-      return binding;
     case CoordMethod::SphericalMeanValue:
-      binding.W = WeightMatrix::from_dense(spherical_mean_value_coordinates(cage.V, cage.F, V, options.threads, progress));
-      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
+    case CoordMethod::MaximumEntropy:
+      binding.outside_count = -1;  // not counted yet: the MVC kernel counts on the way, if it runs
+      binding.W = WeightMatrix::from_dense(polygon_face_weights(V, cage, method, options, progress, binding));
+      if (binding.outside_count < 0)
+        binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
       return binding;
-    case CoordMethod::MaximumEntropy: {
-      Eigen::MatrixXd prior;
-      if (options.mec_prior == CoordMethod::QuadMeanValue)
-        prior = qmvc_weights(V, cage, binding, "mec", options, {});
-      else if (options.mec_prior == CoordMethod::MeanValue)
-        prior = mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads);
-      else
-        throw Error("mec: the prior must be qmvc or mvc, not " + coord_method_name(options.mec_prior));
-      binding.W = WeightMatrix::from_dense(
-          maximum_entropy_coordinates(cage.V, V, prior, &binding.mec, options.threads, progress));
-      if (binding.mec.failed > 0)
-        binding.warnings.push_back("mec: Newton did not converge for " + std::to_string(binding.mec.failed) + " of " +
-                                   std::to_string(binding.mec.points) +
-                                   " points (outside the convex hull of their prior's support); they keep the " +
-                                   coord_method_name(options.mec_prior) + " coordinates");
-      binding.outside_count = count_outside(winding_number(cage.V, binding.cage_triangles, V, options.threads));
+    case CoordMethod::MeanValue:
+      binding.W = WeightMatrix::from_dense(mvc_weights(V, cage, binding, options, progress));
       return binding;
-    }
-    case CoordMethod::MeanValue: {
-      Eigen::VectorXd winding;
-      binding.W = WeightMatrix::from_dense(
-          mean_value_coordinates(cage.V, binding.cage_triangles, V, options.threads, progress, &winding));
-      binding.outside_count = count_outside(winding);
-      return binding;
-    }
     case CoordMethod::Harmonic:
       check_triangle_areas(cage, binding.cage_triangles);
       binding.W = WeightMatrix::from_dense(harmonic_coordinates_3d(V, cage.V, binding.cage_triangles, options,

@@ -18,9 +18,10 @@ using Vec3 = Eigen::Vector3d;
 
 constexpr double kArmijo = 1e-4;
 constexpr int kMaxHalvings = 60;
+constexpr double kDualRounding = 1e-14;  // per support vertex, relative to 1 + |F|
 
 struct Support {
-  std::vector<double> log_prior;
+  std::vector<double> log_prior, trial;  // trial: the line search's weights (scratch)
   std::vector<Vec3> d;  // (v_i - eta) / diagonal
   std::vector<int> index;
 };
@@ -41,12 +42,24 @@ double dual(const Support& s, const Vec3& k, std::vector<double>& w) {
   return top + std::log(z);
 }
 
+// True when the plane through eta normal to k has every support vertex more than kMecTolerance
+// (diagonals) on its far side: then |sum w_i d_i| > kMecTolerance for every w in the simplex, so Newton
+// cannot converge (eta is outside the hull of the support) and need not go on. Newton's k turns into
+// such a separating direction within a few steps for points outside.
+bool separates(const Support& s, const Vec3& k) {
+  const double length = k.norm();
+  if (!(length > 0)) return false;
+  for (const Vec3& d : s.d)
+    if (k.dot(d) <= kMecTolerance * length) return false;
+  return true;
+}
+
 // Newton with backtracking on the dual; returns the iteration count, or -1 when it did not converge.
+// The fast path stops early at a separating k (same result: the reference runs on to the limit).
 template <bool fast>
-int solve_point(const Support& s, std::vector<double>& w) {
+int solve_point(const Support& s, std::vector<double>& w, std::vector<double>& trial) {
   Vec3 k = Vec3::Zero();
   double f = dual<fast>(s, k, w);
-  std::vector<double> trial;
   for (int it = 0; it <= kMecMaxIterations; ++it) {
     Vec3 mean = Vec3::Zero();
     for (size_t i = 0; i < w.size(); ++i) mean += w[i] * s.d[i];
@@ -79,10 +92,14 @@ int solve_point(const Support& s, std::vector<double>& w) {
     }
     const double slope = gradient.dot(step);  // < 0: H is positive definite
     if (!(slope < 0)) break;
+    // Near the minimum the predicted decrease falls below the rounding of F (a log-sum-exp over the
+    // support: about n eps), where Armijo's test only sees noise and would halve a good step away (the
+    // iteration then stalls just above the tolerance). There the full Newton step is taken.
+    const bool below_rounding = -slope <= kDualRounding * static_cast<double>(s.d.size()) * (1 + std::abs(f));
     double t = 1;
     int halvings = 0;
     double f_new = dual<fast>(s, k + t * step, trial);
-    while (!(f_new <= f + kArmijo * t * slope) && halvings < kMaxHalvings) {
+    while (!below_rounding && !(f_new <= f + kArmijo * t * slope) && halvings < kMaxHalvings) {
       t *= 0.5;
       ++halvings;
       f_new = dual<fast>(s, k + t * step, trial);
@@ -91,6 +108,7 @@ int solve_point(const Support& s, std::vector<double>& w) {
     k += t * step;
     f = f_new;
     w.swap(trial);
+    if (fast && separates(s, k)) break;
   }
   return -1;
 }
@@ -114,7 +132,7 @@ void mec_row(const Eigen::MatrixXd& CV, const Vec3& eta, const Eigen::RowVectorX
       s.d.push_back((CV.row(i).transpose() - eta) / diagonal);
       s.index.push_back(static_cast<int>(i));
     }
-    iterations = solve_point<fast>(s, w);
+    iterations = solve_point<fast>(s, w, s.trial);
     if (iterations >= 0) break;
   }
   if (iterations < 0) {

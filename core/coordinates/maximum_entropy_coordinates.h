@@ -6,7 +6,8 @@
 // The solution is w_i = m_i exp(-k . d_i) / Z(k), d_i = (v_i - eta) / diagonal, where k minimises the
 // convex dual F(k) = log sum_i m_i exp(-k . d_i). Newton on F (gradient -sum w_i d_i, Hessian the
 // covariance of the d_i under w) with a backtracking (Armijo) line search: the full step is halved
-// until F decreases by at least 1e-4 of the predicted decrease.
+// until F decreases by at least 1e-4 of the predicted decrease (a predicted decrease below F's rounding,
+// near the minimum, takes the full step: Armijo cannot see it there).
 // Inputs:  CV #C x 3 cage vertices, P #P x 3 points, prior #P x #C (any rows; negative entries are
 //          clamped to 0, as the QMVC viewer does with QMVC priors).
 // Output:  W #P x #C. Converged rows are non-negative (exactly: products of exponentials), sum to 1
@@ -34,7 +35,8 @@ struct MecReport {
 };
 
 // Fast evaluation: threads over the points (0 = all hardware threads), a closed-form 3 x 3 solve and
-// log-sum-exp over the prior's support only; progress as in mean_value_coordinates.h.
+// log-sum-exp over the prior's support only, a stop as soon as k separates eta from the support (no
+// solution: same result, fewer steps); progress as in mean_value_coordinates.h.
 Eigen::MatrixXd maximum_entropy_coordinates(const Eigen::MatrixXd& CV, const Eigen::MatrixXd& P,
                                             const Eigen::MatrixXd& prior, MecReport* report = nullptr,
                                             int threads = 0, const std::function<bool(double)>& progress = {});

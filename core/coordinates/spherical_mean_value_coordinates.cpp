@@ -69,10 +69,35 @@ bool on_face_weights(const Eigen::MatrixXd& CV, const std::vector<int>& face, co
   return true;
 }
 
+// Per-thread scratch of smvc_point (sized once per thread, no allocation per point).
+struct Scratch {
+  std::vector<Vec3> u, fu, across;     // per cage vertex: direction from eta; per face vertex: it, s x it
+  std::vector<double> r, mu, sine_of;  // per cage vertex: distance; per face vertex: mu_k, |s x u_k|
+};
+
+// Fast path for a triangle face: its MVC (Ju et al. 2005, Cramer on sum w_i d_i = m), which is what the
+// general formula gives on a triangle (test_spherical_mean_value_coordinates). Returns false, adding
+// nothing, for eta near the triangle's plane (|det| small against r0 r1 r2), left to the general path.
+bool triangle_weights(const std::vector<int>& face, const Vec3* fu, const std::vector<double>& r,
+                      Eigen::RowVectorXd& row) {
+  Vec3 d[3];
+  for (int k = 0; k < 3; ++k) d[k] = r[static_cast<size_t>(face[k])] * fu[k];
+  const double det = d[0].dot(d[1].cross(d[2]));
+  const double scale = r[static_cast<size_t>(face[0])] * r[static_cast<size_t>(face[1])] * r[static_cast<size_t>(face[2])];
+  if (!(std::abs(det) > 1e-6 * scale)) return false;
+  const Vec3 m = spherical_mean_vector(fu, 3);
+  row[face[0]] += m.dot(d[1].cross(d[2])) / det;
+  row[face[1]] += d[0].dot(m.cross(d[2])) / det;
+  row[face[2]] += d[0].dot(d[1].cross(m)) / det;
+  return true;
+}
+
 // One point's row. `fast`: half-angle tangents from cross/dot products; otherwise angles first.
 template <bool fast>
-void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, double tol, std::vector<Vec3>& u,
-                std::vector<double>& r, std::vector<Vec3>& fu, std::vector<double>& mu, Eigen::RowVectorXd& row) {
+void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, double tol, Scratch& scratch,
+                Eigen::RowVectorXd& row) {
+  std::vector<Vec3>&u = scratch.u, &fu = scratch.fu, &across = scratch.across;
+  std::vector<double>&r = scratch.r, &mu = scratch.mu, &sine_of = scratch.sine_of;
   const Eigen::Index nc = CV.rows();
   row.setZero(nc);
   u.resize(static_cast<size_t>(nc));
@@ -91,6 +116,7 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, d
     fu.resize(static_cast<size_t>(n));
     mu.resize(static_cast<size_t>(n));
     for (int k = 0; k < n; ++k) fu[static_cast<size_t>(k)] = u[static_cast<size_t>(face[k])];
+    if (fast && n == 3 && triangle_weights(face, fu.data(), r, row)) continue;
     const Vec3 m = spherical_mean_vector(fu.data(), n);
     const double mlen = m.norm();
     // Seen edge-on (m = 0) or from on the face (the denominator below vanishes): the face's own
@@ -98,10 +124,23 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, d
     if ((mlen <= 1e-13 || !fast) && on_face_weights(CV, face, eta, tol, row)) return;
     if (mlen <= 1e-13) continue;  // in the face's plane beside it: no solid angle
     const Vec3 s = m / mlen;
+    // fast: s x u_k and its length (sin theta_k) once per vertex, shared by the two half angles at u_k.
+    if (fast) {
+      across.resize(static_cast<size_t>(n));
+      sine_of.resize(static_cast<size_t>(n));
+      for (int k = 0; k < n; ++k) {
+        across[static_cast<size_t>(k)] = s.cross(fu[static_cast<size_t>(k)]);
+        sine_of[static_cast<size_t>(k)] = across[static_cast<size_t>(k)].norm();
+      }
+    }
     // tan(alpha_k / 2) for the angle at s from vertex k to vertex k+1 (signed about s).
     auto tan_half = [&](int k) {
-      const Vec3 a = s.cross(fu[static_cast<size_t>(k)]), b = s.cross(fu[static_cast<size_t>((k + 1) % n)]);
-      if (fast) return s.dot(a.cross(b)) / (a.norm() * b.norm() + a.dot(b));
+      const size_t k1 = static_cast<size_t>((k + 1) % n);
+      if (fast) {
+        const Vec3 &a = across[static_cast<size_t>(k)], &b = across[k1];
+        return s.dot(a.cross(b)) / (sine_of[static_cast<size_t>(k)] * sine_of[k1] + a.dot(b));
+      }
+      const Vec3 a = s.cross(fu[static_cast<size_t>(k)]), b = s.cross(fu[k1]);
       return std::tan(0.5 * std::atan2(s.dot(a.cross(b)), a.dot(b)));
     };
     double denominator = 0, magnitude = 0, previous = tan_half(n - 1);
@@ -109,7 +148,8 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, d
     for (int k = 0; k < n; ++k) {
       const double next = tan_half(k);
       const Vec3& uk = fu[static_cast<size_t>(k)];
-      const double sine = fast ? s.cross(uk).norm() : std::sin(std::acos(std::clamp(s.dot(uk), -1.0, 1.0)));
+      const double sine =
+          fast ? sine_of[static_cast<size_t>(k)] : std::sin(std::acos(std::clamp(s.dot(uk), -1.0, 1.0)));
       if (sine <= 1e-14) at_vertex = k;
       mu[static_cast<size_t>(k)] = (previous + next) / sine;
       denominator += mu[static_cast<size_t>(k)] * s.dot(uk);
@@ -172,11 +212,10 @@ Eigen::MatrixXd spherical_mean_value_coordinates(const Eigen::MatrixXd& CV, cons
   const double tol = kOnSurface * bbox_diagonal(CV);
   Eigen::MatrixXd W(P.rows(), CV.rows());
   parallel_chunks(P.rows(), threads, 32, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
-    std::vector<Vec3> u, fu;
-    std::vector<double> r, mu;
+    Scratch scratch;
     Eigen::RowVectorXd row;
     for (Eigen::Index i = begin; i < end; ++i) {
-      smvc_point<true>(CV, F, P.row(i).transpose(), tol, u, r, fu, mu, row);
+      smvc_point<true>(CV, F, P.row(i).transpose(), tol, scratch, row);
       W.row(i) = row;
     }
   });
@@ -188,11 +227,10 @@ Eigen::MatrixXd spherical_mean_value_coordinates_reference(const Eigen::MatrixXd
   check_faces(CV, F);
   const double tol = kOnSurface * bbox_diagonal(CV);
   Eigen::MatrixXd W(P.rows(), CV.rows());
-  std::vector<Vec3> u, fu;
-  std::vector<double> r, mu;
+  Scratch scratch;
   Eigen::RowVectorXd row;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    smvc_point<false>(CV, F, P.row(i).transpose(), tol, u, r, fu, mu, row);
+    smvc_point<false>(CV, F, P.row(i).transpose(), tol, scratch, row);
     W.row(i) = row;
   }
   return W;
