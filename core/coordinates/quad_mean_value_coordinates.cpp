@@ -27,21 +27,22 @@ Vec4 bilinear_basis(double u, double v) { return Vec4((1 - u) * (1 - v), u * (1 
 // Nodes and weights of two-point Gauss-Legendre on `samples` intervals on [0, c] and on [c, 1],
 // shrinking quadratically towards c; samples = 0 is one interval [0, 1] (for far points).
 void graded_rule(double c, int samples, std::vector<double>& nodes, std::vector<double>& widths) {
-  nodes.clear();
-  widths.clear();
+  const double gauss = 0.5 / std::sqrt(3.0);  // node offset from an interval's middle, in its widths
+  const size_t intervals = samples == 0 ? 1 : 2 * static_cast<size_t>(samples);
+  nodes.resize(2 * intervals);
+  widths.resize(2 * intervals);
+  size_t next = 0;
+  auto add = [&](double a, double b) {  // two-point Gauss-Legendre on [a, b]
+    const double mid = 0.5 * (a + b), half = 0.5 * (b - a), offset = (b - a) * gauss;
+    nodes[next] = mid - offset;
+    nodes[next + 1] = mid + offset;
+    widths[next] = widths[next + 1] = half;
+    next += 2;
+  };
   if (samples == 0) {
-    const double offset = 0.5 / std::sqrt(3.0);
-    nodes = {0.5 - offset, 0.5 + offset};
-    widths = {0.5, 0.5};
+    add(0.0, 1.0);
     return;
   }
-  auto add = [&](double a, double b) {  // two-point Gauss-Legendre on [a, b]
-    const double mid = 0.5 * (a + b), half = 0.5 * (b - a), offset = half / std::sqrt(3.0);
-    nodes.push_back(mid - offset);
-    nodes.push_back(mid + offset);
-    widths.push_back(half);
-    widths.push_back(half);
-  };
   for (int j = 0; j < samples; ++j) {
     const double s0 = 1.0 - static_cast<double>(j) / samples, s1 = 1.0 - static_cast<double>(j + 1) / samples;
     add(c * (1 - s0 * s0), c * (1 - s1 * s1));
@@ -91,6 +92,47 @@ double parallelogram_total_weight(const Vec3* q, const Vec3& eta) {
     total += (det3(m, d[1], d[2]) + det3(d[0], m, d[2]) + det3(d[0], d[1], m)) / det;
   }
   return total;
+}
+
+// The same total weight by the planar-face identity (our derivation, not the paper's): on a plane at
+// distance h from eta, 1/|x - eta| = (sigma . n) / h, so the integral over the projection is m . n / h,
+// m the face's mean vector and n its unit normal. One mean vector of 4 arcs instead of two triangles'
+// 6; eta (nearly) in the plane, where the ratio is 0/0, goes to the two triangles.
+double parallelogram_total_weight_fast(const Vec3* q, const Vec3& eta, const Vec3& normal) {
+  Vec3 u[4];
+  double nearest = INFINITY;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 d = q[k] - eta;
+    const double r = d.norm();
+    nearest = std::min(nearest, r);
+    u[k] = d / r;
+  }
+  const double h = (q[0] - eta).dot(normal);  // signed: positive when the face turns its back to eta
+  if (!(std::abs(h) > 1e-6 * nearest)) return parallelogram_total_weight(q, eta);
+  return spherical_mean_vector(u, 4).dot(normal) / h;
+}
+
+// One row of the fast grid, two nodes v at a time (the rule has two Gauss nodes per interval): with
+// x - eta = r0 + v rt, the normal m0 + v n2 and the tangent q0 + v xv,
+//   regular   += wv g (c0 + v c1),   remainder += wv (g - hc / |q|^4),   g = (x - eta) . normal / |x - eta|^4,
+// with one division per node.
+typedef double Pair __attribute__((vector_size(16)));
+void grid_row_sums(const Vec3& r0, const Vec3& rt, const Vec3& m0, const Vec3& n2, const Vec3& q0, const Vec3& xv,
+                   double c0, double c1, double hc, const double* nv, const double* wv, size_t count,
+                   double& regular, double& remainder) {
+  Pair sum_regular = {0, 0}, sum_remainder = {0, 0};
+  for (size_t b = 0; b + 1 < count; b += 2) {
+    const Pair v = {nv[b], nv[b + 1]}, weight = {wv[b], wv[b + 1]};
+    const Pair rx = r0.x() + v * rt.x(), ry = r0.y() + v * rt.y(), rz = r0.z() + v * rt.z();
+    const Pair qx = q0.x() + v * xv.x(), qy = q0.y() + v * xv.y(), qz = q0.z() + v * xv.z();
+    const Pair r2 = rx * rx + ry * ry + rz * rz, q2 = qx * qx + qy * qy + qz * qz;
+    const Pair r4 = r2 * r2, q4 = q2 * q2, inv = weight / (r4 * q4);
+    const Pair g = (rx * (m0.x() + v * n2.x()) + ry * (m0.y() + v * n2.y()) + rz * (m0.z() + v * n2.z())) * q4;
+    sum_regular += inv * g * (c0 + v * c1);
+    sum_remainder += inv * (g - hc * r4);
+  }
+  regular = sum_regular[0] + sum_regular[1];
+  remainder = sum_remainder[0] + sum_remainder[1];
 }
 
 struct Row {
@@ -209,7 +251,9 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, i
       const double cu = (k == 1 || k == 2) ? 1.0 : 0.0, cv = (k >= 2) ? 1.0 : 0.0;
       tangent[k] = foot + (cu - uv.x()) * xu + (cv - uv.y()) * xv;
     }
-    const double s_tangent = parallelogram_total_weight(tangent, eta);
+    const Vec3 tangent_normal = xu.cross(xv);
+    const double s_tangent = fast ? parallelogram_total_weight_fast(tangent, eta, tangent_normal.normalized())
+                                  : parallelogram_total_weight(tangent, eta);
     const Vec4 nhat = N.normalized();
     // The integrals of g nhat.(phi - phi_c) and of g - g_tangent with k intervals per side.
     auto integrate = [&](int k, double& regular, double& remainder) {
@@ -229,15 +273,8 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, i
           const double c0 = l0 + su * lu, c1 = lv + su * luv;
           const Vec3 q0 = rc + (su - uv.x()) * xu;           // tangent: q0 + (v - v_c) xv
           double sum_regular = 0, sum_remainder = 0;
-          for (size_t b = 0; b < nv.size(); ++b) {
-            const double sv = nv[b];
-            const Vec3 r = r0 + sv * rt;
-            const double r2 = r.squaredNorm();
-            const double g = r.dot(m0 + sv * n2) / (r2 * r2);
-            const double q2 = (q0 + (sv - uv.y()) * xv).squaredNorm();
-            sum_regular += wv[b] * g * (c0 + sv * c1);
-            sum_remainder += wv[b] * (g - hc / (q2 * q2));
-          }
+          grid_row_sums(r0, rt, m0, n2, q0 - uv.y() * xv, xv, c0, c1, hc, nv.data(), wv.data(), nv.size(),
+                        sum_regular, sum_remainder);
           regular += wu[a] * sum_regular;
           remainder += wu[a] * sum_remainder;
         }
@@ -302,9 +339,13 @@ Eigen::Vector2d bilinear_projection(const Vec3& p0, const Vec3& p1, const Vec3& 
     const double det = a * c - b * b;
     if (!(det > 0)) break;
     const double du = -(c * gu - b * gv) / det, dv = -(a * gv - b * gu) / det;
-    u = std::clamp(u + du, 0.0, 1.0);
-    v = std::clamp(v + dv, 0.0, 1.0);
-    if (std::abs(du) + std::abs(dv) < 1e-15) break;
+    const double u_next = std::clamp(u + du, 0.0, 1.0), v_next = std::clamp(v + dv, 0.0, 1.0);
+    // A clamped step that leaves (u, v) where it is will do so again: a fixed point (most quads of a
+    // cage project eta onto their border, where the unclamped step keeps pointing outside).
+    const bool fixed = u_next == u && v_next == v;
+    u = u_next;
+    v = v_next;
+    if (fixed || std::abs(du) + std::abs(dv) < 1e-15) break;
   }
   return {u, v};
 }
