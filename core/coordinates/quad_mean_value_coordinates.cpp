@@ -136,7 +136,8 @@ void grid_row_sums(const Vec3& r0, const Vec3& rt, const Vec3& m0, const Vec3& n
 }
 
 struct Row {
-  std::vector<Vec3> d, u;  // per cage vertex: v_i - eta and its direction (scratch)
+  std::vector<Vec3> d, u;     // per cage vertex: v_i - eta and its direction (scratch)
+  std::vector<Vec3> edge_terms;  // fast: per cage edge, its term of the faces' mean vectors (scratch)
   Eigen::RowVectorXd w;
   bool on_surface = false;  // w is final (an interpolation on a vertex or face), not to be normalised
 };
@@ -186,8 +187,8 @@ void check_faces(const Eigen::MatrixXd& CV, const Polygons& F, int samples, cons
 // Everything about one point: fills `row` (unnormalised weights, or the final on-surface row).
 // `fast` picks the polynomial-form integrand; the reference evaluates the basis explicitly.
 template <bool fast>
-void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, int samples, double tol,
-                std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
+void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges, const Vec3& eta, int samples,
+                double tol, std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
                 Row& row) {
   const Eigen::Index nc = CV.rows();
   row.w.setZero(nc);
@@ -205,7 +206,9 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, i
     row.d[static_cast<size_t>(i)] = di;
     row.u[static_cast<size_t>(i)] = di / r;
   }
-  for (const auto& face : F) {
+  if (fast) edge_mean_terms(edges, row.u, row.edge_terms);  // each edge once, for both of its faces
+  for (size_t f = 0; f < F.size(); ++f) {
+    const auto& face = F[f];
     const int n = static_cast<int>(face.size());
     Vec3 p[4], d[4], u[4];
     for (int k = 0; k < n; ++k) {
@@ -236,7 +239,7 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, i
     const Vec4 N = null_vector(d);
     const double scale = d[0].norm() * d[1].norm() * d[2].norm();
     if (N.cwiseAbs().maxCoeff() <= 1e-14 * scale) continue;  // in a planar quad's plane, beside it
-    const Vec3 m = spherical_mean_vector(u, 4);
+    const Vec3 m = fast ? face_mean_vector(edges, row.edge_terms, f, 4) : spherical_mean_vector(u, 4);
     const Vec4 wp = particular_solution(d, m, N);
     // Singularity subtraction: w_i = phi_i(c) S + integral of g (phi_i - phi_i(c)), with the face's total
     // weight S = S_tangent + integral of (g - g_tangent), g_tangent the integrand of the tangent
@@ -354,12 +357,13 @@ Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Pol
                                             int samples, int threads, const std::function<bool(double)>& progress) {
   check_faces(CV, F, samples, "qmvc");
   const double tol = kOnSurface * bbox_diagonal(CV);
+  const PolygonEdges edges = polygon_edges(F);
   Eigen::MatrixXd W(P.rows(), CV.rows());
   parallel_chunks(P.rows(), threads, 16, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     std::vector<double> nu, wu, nv, wv;
     Row row;
     for (Eigen::Index i = begin; i < end; ++i) {
-      qmvc_point<true>(CV, F, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+      qmvc_point<true>(CV, F, edges, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
       normalise(row);
       W.row(i) = row.w;
     }
@@ -375,7 +379,7 @@ Eigen::MatrixXd quad_mean_value_coordinates_reference(const Eigen::MatrixXd& CV,
   std::vector<double> nu, wu, nv, wv;
   Row row;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    qmvc_point<false>(CV, F, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+    qmvc_point<false>(CV, F, PolygonEdges{}, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
     normalise(row);
     W.row(i) = row.w;
   }

@@ -73,19 +73,19 @@ bool on_face_weights(const Eigen::MatrixXd& CV, const std::vector<int>& face, co
 struct Scratch {
   std::vector<Vec3> u, fu, across;     // per cage vertex: direction from eta; per face vertex: it, s x it
   std::vector<double> r, mu, sine_of;  // per cage vertex: distance; per face vertex: mu_k, |s x u_k|
+  std::vector<Vec3> edge_terms;        // fast: per cage edge, its term of the faces' mean vectors
 };
 
 // Fast path for a triangle face: its MVC (Ju et al. 2005, Cramer on sum w_i d_i = m), which is what the
 // general formula gives on a triangle (test_spherical_mean_value_coordinates). Returns false, adding
 // nothing, for eta near the triangle's plane (|det| small against r0 r1 r2), left to the general path.
-bool triangle_weights(const std::vector<int>& face, const Vec3* fu, const std::vector<double>& r,
+bool triangle_weights(const std::vector<int>& face, const Vec3* fu, const Vec3& m, const std::vector<double>& r,
                       Eigen::RowVectorXd& row) {
   Vec3 d[3];
   for (int k = 0; k < 3; ++k) d[k] = r[static_cast<size_t>(face[k])] * fu[k];
   const double det = d[0].dot(d[1].cross(d[2]));
   const double scale = r[static_cast<size_t>(face[0])] * r[static_cast<size_t>(face[1])] * r[static_cast<size_t>(face[2])];
   if (!(std::abs(det) > 1e-6 * scale)) return false;
-  const Vec3 m = spherical_mean_vector(fu, 3);
   row[face[0]] += m.dot(d[1].cross(d[2])) / det;
   row[face[1]] += d[0].dot(m.cross(d[2])) / det;
   row[face[2]] += d[0].dot(d[1].cross(m)) / det;
@@ -94,8 +94,8 @@ bool triangle_weights(const std::vector<int>& face, const Vec3* fu, const std::v
 
 // One point's row. `fast`: half-angle tangents from cross/dot products; otherwise angles first.
 template <bool fast>
-void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, double tol, Scratch& scratch,
-                Eigen::RowVectorXd& row) {
+void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges, const Vec3& eta, double tol,
+                Scratch& scratch, Eigen::RowVectorXd& row) {
   std::vector<Vec3>&u = scratch.u, &fu = scratch.fu, &across = scratch.across;
   std::vector<double>&r = scratch.r, &mu = scratch.mu, &sine_of = scratch.sine_of;
   const Eigen::Index nc = CV.rows();
@@ -111,13 +111,16 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const Vec3& eta, d
     }
     u[static_cast<size_t>(i)] = d / r[static_cast<size_t>(i)];
   }
-  for (const auto& face : F) {
+  if (fast) edge_mean_terms(edges, u, scratch.edge_terms);  // each edge once, for both of its faces
+  for (size_t f = 0; f < F.size(); ++f) {
+    const auto& face = F[f];
     const int n = static_cast<int>(face.size());
     fu.resize(static_cast<size_t>(n));
     mu.resize(static_cast<size_t>(n));
     for (int k = 0; k < n; ++k) fu[static_cast<size_t>(k)] = u[static_cast<size_t>(face[k])];
-    if (fast && n == 3 && triangle_weights(face, fu.data(), r, row)) continue;
-    const Vec3 m = spherical_mean_vector(fu.data(), n);
+    const Vec3 m = fast ? face_mean_vector(edges, scratch.edge_terms, f, static_cast<size_t>(n))
+                        : spherical_mean_vector(fu.data(), n);
+    if (fast && n == 3 && triangle_weights(face, fu.data(), m, r, row)) continue;
     const double mlen = m.norm();
     // Seen edge-on (m = 0) or from on the face (the denominator below vanishes): the face's own
     // interpolation if eta is on it. The reference always checks.
@@ -210,12 +213,13 @@ Eigen::MatrixXd spherical_mean_value_coordinates(const Eigen::MatrixXd& CV, cons
                                                  const std::function<bool(double)>& progress) {
   check_faces(CV, F);
   const double tol = kOnSurface * bbox_diagonal(CV);
+  const PolygonEdges edges = polygon_edges(F);
   Eigen::MatrixXd W(P.rows(), CV.rows());
   parallel_chunks(P.rows(), threads, 32, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     Scratch scratch;
     Eigen::RowVectorXd row;
     for (Eigen::Index i = begin; i < end; ++i) {
-      smvc_point<true>(CV, F, P.row(i).transpose(), tol, scratch, row);
+      smvc_point<true>(CV, F, edges, P.row(i).transpose(), tol, scratch, row);
       W.row(i) = row;
     }
   });
@@ -230,7 +234,7 @@ Eigen::MatrixXd spherical_mean_value_coordinates_reference(const Eigen::MatrixXd
   Scratch scratch;
   Eigen::RowVectorXd row;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    smvc_point<false>(CV, F, P.row(i).transpose(), tol, scratch, row);
+    smvc_point<false>(CV, F, PolygonEdges{}, P.row(i).transpose(), tol, scratch, row);
     W.row(i) = row;
   }
   return W;

@@ -11,6 +11,9 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
+#include <vector>
 
 namespace cw {
 
@@ -27,6 +30,63 @@ inline Eigen::Vector3d spherical_mean_vector(const Eigen::Vector3d* u, int n) {
     const Eigen::Vector3d c = a.cross(b);
     const double len = c.norm();
     if (len > 0) m += (0.5 * arc_angle(a, b) / len) * c;  // an edge through eta's line has theta = 0 or pi (on it)
+  }
+  return m;
+}
+
+// The edges of a cage's polygon faces, each once, so that a point's per-edge terms of the mean vector are
+// computed once and shared by the two faces of the edge (which use it with opposite signs).
+struct PolygonEdges {
+  std::vector<std::pair<int, int>> edges;  // (a, b) in the orientation first met
+  std::vector<int> corner_edge;            // per face corner k, in face order: edge (face[k], face[k+1]) is
+                                           // edges[e] for e >= 0, edges[-e-1] reversed for e < 0
+  std::vector<size_t> first_corner;        // per face: its corner 0 in corner_edge
+};
+
+inline PolygonEdges polygon_edges(const std::vector<std::vector<int>>& F) {
+  PolygonEdges pe;
+  std::map<std::pair<int, int>, int> index;
+  for (const auto& face : F) {
+    pe.first_corner.push_back(pe.corner_edge.size());
+    for (size_t k = 0; k < face.size(); ++k) {
+      const int a = face[k], b = face[(k + 1) % face.size()];
+      const auto reversed = index.find({b, a});
+      if (reversed != index.end()) {
+        pe.corner_edge.push_back(-reversed->second - 1);
+        continue;
+      }
+      const auto inserted = index.emplace(std::make_pair(a, b), static_cast<int>(pe.edges.size()));
+      if (inserted.second) pe.edges.emplace_back(a, b);
+      pe.corner_edge.push_back(inserted.first->second);
+    }
+  }
+  return pe;
+}
+
+// Per edge (a, b): its term of the mean vector, theta / (2 |u_a x u_b|) u_a x u_b (as in
+// spherical_mean_vector, so a face's sum of its terms, signed, is that function's result bit for bit).
+inline void edge_mean_terms(const PolygonEdges& pe, const std::vector<Eigen::Vector3d>& u,
+                            std::vector<Eigen::Vector3d>& terms) {
+  terms.resize(pe.edges.size());
+  for (size_t e = 0; e < pe.edges.size(); ++e) {
+    const Eigen::Vector3d& a = u[static_cast<size_t>(pe.edges[e].first)];
+    const Eigen::Vector3d& b = u[static_cast<size_t>(pe.edges[e].second)];
+    const Eigen::Vector3d c = a.cross(b);
+    const double len = c.norm();
+    terms[e] = len > 0 ? Eigen::Vector3d((0.5 * arc_angle(a, b) / len) * c) : Eigen::Vector3d::Zero();
+  }
+}
+
+// Face f's mean vector from the shared edge terms.
+inline Eigen::Vector3d face_mean_vector(const PolygonEdges& pe, const std::vector<Eigen::Vector3d>& terms, size_t f,
+                                        size_t corners) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < corners; ++k) {
+    const int e = pe.corner_edge[pe.first_corner[f] + k];
+    if (e >= 0)
+      m += terms[static_cast<size_t>(e)];
+    else
+      m -= terms[static_cast<size_t>(-e - 1)];
   }
   return m;
 }
