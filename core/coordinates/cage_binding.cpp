@@ -10,18 +10,31 @@
 #include "core/coordinates/harmonic_coordinates.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/mean_value_coordinates_2d.h"
+#include "core/coordinates/somigliana_coordinates.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/winding_number.h"
 
 namespace cw {
 
+const std::vector<CoordMethod>& all_coord_methods() {
+  static const std::vector<CoordMethod> methods = {
+      CoordMethod::Barycentric,
+      CoordMethod::MeanValue,
+      CoordMethod::MeanValue2D,
+      CoordMethod::Harmonic,
+      CoordMethod::Green,
+      CoordMethod::Somigliana,
+  };
+  return methods;
+}
+
 CoordMethod parse_coord_method(const std::string& name) {
-  if (name == "bary") return CoordMethod::Barycentric;
-  if (name == "mvc") return CoordMethod::MeanValue;
-  if (name == "mvc2d") return CoordMethod::MeanValue2D;
-  if (name == "hc") return CoordMethod::Harmonic;
-  if (name == "gc") return CoordMethod::Green;
-  throw Error("unknown coordinate method '" + name + "' (expected bary, mvc, mvc2d, hc or gc)");
+  std::string expected;
+  for (CoordMethod m : all_coord_methods()) {
+    if (coord_method_name(m) == name) return m;
+    expected += (expected.empty() ? "" : ", ") + coord_method_name(m);
+  }
+  throw Error("unknown coordinate method '" + name + "' (expected one of " + expected + ")");
 }
 
 std::string coord_method_name(CoordMethod m) {
@@ -31,6 +44,7 @@ std::string coord_method_name(CoordMethod m) {
     case CoordMethod::MeanValue2D: return "mvc2d";
     case CoordMethod::Harmonic: return "hc";
     case CoordMethod::Green: return "gc";
+    case CoordMethod::Somigliana: return "somig";
   }
   return "unknown";
 }
@@ -39,7 +53,7 @@ static Error not_available(CoordMethod m) {
   return Error("coordinate method '" + coord_method_name(m) + "' is not available");
 }
 
-Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
+Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage, double nu) const {
   if (posed_cage.rows() != rest_cage.rows() || posed_cage.cols() != 3)
     throw Error("posed cage has " + std::to_string(posed_cage.rows()) + " vertices but the bound cage has " +
                 std::to_string(rest_cage.rows()));
@@ -63,6 +77,8 @@ Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
       }
       return C;
     }
+    case CoordMethod::Somigliana:
+      return somigliana_controls_3d(rest_cage, cage_triangles, posed_cage, nu);
   }
   throw not_available(method);
 }
@@ -121,6 +137,8 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
     case CoordMethod::Green:
       binding.W = WeightMatrix::from_dense(green_coordinates_2d(V, cage2, &outside, true, options.threads, progress));
       break;
+    case CoordMethod::Somigliana:
+      throw Error(cage.path, "somig needs a closed 3D triangle or polygon cage; this one is planar (use gc or mvc2d)");
   }
   binding.outside_count = outside;
   if (cage2.reversed)
@@ -182,6 +200,14 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
       binding.W = WeightMatrix::from_dense(green_coordinates_3d(V, cage.V, binding.cage_triangles,
                                                                 &binding.outside_count, true, options.threads,
                                                                 progress));
+      return binding;
+    case CoordMethod::Somigliana:
+      check_poisson_ratio(options.poisson_ratio);
+      check_triangle_areas(cage, binding.cage_triangles);
+      binding.poisson_ratio = options.poisson_ratio;
+      binding.W = WeightMatrix::from_dense(somigliana_coordinates_3d(V, cage.V, binding.cage_triangles,
+                                                                     &binding.outside_count, options.threads,
+                                                                     progress));
       return binding;
     case CoordMethod::Barycentric:
     case CoordMethod::MeanValue2D:

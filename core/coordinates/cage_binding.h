@@ -2,19 +2,32 @@
 // Binding a mesh to a cage: the common entry point of every cage-coordinate method.
 // bind_cage computes W once (rows = mesh vertices); controls() turns a posed cage into the control
 // matrix C so that deformed = W * C. For most methods C is the posed cage vertices; Green coordinates
-// append one row per cage face (s_j * n_j', the scaled normal of the posed face).
+// append one row per cage face (s_j * n_j', the scaled normal of the posed face); Somigliana coordinates
+// append their corotated matrix-coordinate rows (core/coordinates/somigliana_coordinates.h), which carry
+// the Poisson ratio, so it changes without a rebind.
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "core/coordinates/somigliana_coordinates.h"
 #include "core/geometry/mesh.h"
 #include "core/weights/weight_matrix.h"
 
 namespace cw {
 
-enum class CoordMethod { Barycentric, MeanValue, MeanValue2D, Harmonic, Green };
+enum class CoordMethod {
+  Barycentric,
+  MeanValue,
+  MeanValue2D,
+  Harmonic,
+  Green,
+  Somigliana,
+};
 
-// "bary", "mvc", "mvc2d", "hc", "gc"; throws cw::Error on an unknown name.
+// Every method, in the order of the enum (for lists in the UI, the CLI help and tests).
+const std::vector<CoordMethod>& all_coord_methods();
+
+// "bary", "mvc", "mvc2d", "hc", "gc", "somig"; throws cw::Error on an unknown name.
 CoordMethod parse_coord_method(const std::string& name);
 std::string coord_method_name(CoordMethod m);
 
@@ -25,6 +38,7 @@ struct BindOptions {
   int grid = 64;              // harmonic coordinates: grid cells along the longest cage axis
   std::string cache_dir;      // harmonic coordinates: on-disk cache ("" = none)
   int threads = 0;            // 0 = all hardware threads; clamped to them and to the work; < 0 throws
+  double poisson_ratio = kDefaultPoissonRatio;  // Somigliana: nu, only in the controls (CageBinding::poisson_ratio)
 };
 
 struct CageBinding {
@@ -35,10 +49,14 @@ struct CageBinding {
   WeightMatrix W;                 // #mesh vertices x #controls
   int outside_count = 0;          // mesh vertices outside the cage (winding number test)
   std::vector<std::string> warnings;  // for the user, e.g. a clockwise 2D cage used in reverse order
+  double poisson_ratio = kDefaultPoissonRatio;  // Somigliana: the bound nu, used by controls(posed)
 
-  // Control matrix for a posed cage (same vertex count as rest_cage).
-  Eigen::MatrixXd controls(const Eigen::MatrixXd& posed_cage) const;
+  // Control matrix for a posed cage (same vertex count as rest_cage); the second form with another
+  // Poisson ratio than the bound one (Somigliana; ignored by the other methods).
+  Eigen::MatrixXd controls(const Eigen::MatrixXd& posed_cage) const { return controls(posed_cage, poisson_ratio); }
+  Eigen::MatrixXd controls(const Eigen::MatrixXd& posed_cage, double poisson_ratio) const;
   Eigen::MatrixXd deform(const Eigen::MatrixXd& posed_cage) const { return W.apply(controls(posed_cage)); }
+  Eigen::MatrixXd deform(const Eigen::MatrixXd& posed_cage, double nu) const { return W.apply(controls(posed_cage, nu)); }
 };
 
 CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method,

@@ -34,35 +34,6 @@ using simd::sqrt_lanes;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInv4Pi = 1.0 / (4 * kPi);
 
-// Runs fn(begin, end) over [0, n) in chunks on `threads` threads (0 = all). The calling thread works too
-// and is the only one that calls `progress`; when it returns false the remaining chunks are skipped and
-// cw::Error("cancelled") is thrown.
-template <class Fn>
-void parallel_chunks(Eigen::Index n, int threads, Eigen::Index chunk, const std::function<bool(double)>& progress,
-                     Fn&& fn) {
-  const int count = worker_thread_count(threads, (n + chunk - 1) / chunk);
-  std::atomic<Eigen::Index> next{0}, done{0};
-  std::atomic<bool> cancelled{false};
-  auto worker = [&](bool report) {
-    for (;;) {
-      if (cancelled.load(std::memory_order_relaxed)) return;
-      const Eigen::Index begin = next.fetch_add(chunk);
-      if (begin >= n) return;
-      const Eigen::Index end = std::min(n, begin + chunk);
-      fn(begin, end);
-      const Eigen::Index finished = done.fetch_add(end - begin) + (end - begin);
-      if (report && progress && !progress(static_cast<double>(finished) / static_cast<double>(n)))
-        cancelled.store(true);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < count; ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& t : pool) t.join();
-  if (cancelled.load()) throw Error("cancelled");
-  if (progress && !progress(1.0)) throw Error("cancelled");
-}
-
 // parallel_chunks over single indices: fn(i) for i in [0, n).
 template <class Fn>
 void parallel_for(Eigen::Index n, int threads, const std::function<bool(double)>& progress, Fn&& fn) {

@@ -285,6 +285,8 @@ std::shared_ptr<const Entry> parse_entry(const json& j, const fs::path& base, bo
     s.method = parse_coord_method(f.string("coords", "mvc"));
     s.options.grid = f.integer("grid", s.options.grid);
     if (s.options.grid < 2) throw Error("field 'grid' must be at least 2");
+    s.options.poisson_ratio = f.number("poisson_ratio", s.options.poisson_ratio);
+    check_poisson_ratio(s.options.poisson_ratio);
     s.cage = read_obj(s.cage_path);
     s.posed = read_obj(s.pose_path).V;
     if (s.posed.rows() != s.cage.V.rows())
@@ -426,7 +428,8 @@ std::shared_ptr<const LatticeBinding> cached_lattice_binding(const Entry& e, con
 std::shared_ptr<const CageBinding> cached_cage_binding(const Entry& e, const CageSpec& s, const Eigen::MatrixXd& X) {
   uint64_t h = fnv1a(s.cage.V.data(), sizeof(double) * static_cast<size_t>(s.cage.V.size()));
   h = hash_faces(s.cage.F, h);
-  return binding_cache().get<CageBinding>(rest_key(e, {"pose"}) + ":" + std::to_string(h), X,
+  // The Poisson ratio is in Somigliana's controls only: changing it re-evaluates, never re-binds.
+  return binding_cache().get<CageBinding>(rest_key(e, {"pose", "poisson_ratio"}) + ":" + std::to_string(h), X,
                                           [&] { return bind_cage(X, s.cage, s.method, s.options); });
 }
 
@@ -472,9 +475,10 @@ Eigen::MatrixXd apply_entry(const Entry& e, const Eigen::MatrixXd& X, const Poly
   }
   const auto& s = std::get<CageSpec>(e.params);
   Eigen::MatrixXd posed = parent ? (*parent)(s.posed) : s.posed;
-  if (e.children.empty()) return cached_cage_binding(e, s, X)->deform(posed);
-  const PointMap carry = [&e, &s, &posed](const Eigen::MatrixXd& points) {
-    return cached_cage_binding(e, s, points)->deform(posed);
+  const double nu = s.options.poisson_ratio;
+  if (e.children.empty()) return cached_cage_binding(e, s, X)->deform(posed, nu);
+  const PointMap carry = [&e, &s, &posed, nu](const Eigen::MatrixXd& points) {
+    return cached_cage_binding(e, s, points)->deform(posed, nu);
   };
   return apply_children(e, X, F, carry);
 }

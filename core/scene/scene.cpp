@@ -1,5 +1,7 @@
 #include "core/scene/scene.h"
 
+#include "core/coordinates/somigliana_coordinates.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -34,7 +36,7 @@ bool Scene::binding_usable() const {
 Eigen::MatrixXd Scene::deformed_vertices() const {
   if (!mesh) return {};
   if (!binding_usable()) return mesh->V;
-  return binding->deform(posed_cage);
+  return binding->deform(posed_cage, bind_options.poisson_ratio);
 }
 
 void Scene::sanitize_selection() {
@@ -237,6 +239,15 @@ Scene load_scene(const std::string& path) {
       if (g < 4 || g > 1024 || g != std::floor(g)) r.fail("bind.grid must be an integer in [4, 1024]");
       scene.bind_options.grid = static_cast<int>(g);
     }
+    if (b.contains("poisson_ratio")) {
+      const double nu = r.number(b["poisson_ratio"], "bind.poisson_ratio");
+      try {
+        check_poisson_ratio(nu);
+      } catch (const Error& e) {
+        r.fail(std::string("bind.poisson_ratio: ") + e.what());
+      }
+      scene.bind_options.poisson_ratio = nu;
+    }
   }
 
   if (doc.contains("camera")) {
@@ -310,7 +321,7 @@ std::string scene_to_json(const Scene& scene, const std::string& scene_path) {
     doc["posed_cage"] = points_json(scene.posed_cage);
   }
   doc["coords"] = coord_method_name(scene.method);
-  doc["bind"] = {{"grid", scene.bind_options.grid}};
+  doc["bind"] = {{"grid", scene.bind_options.grid}, {"poisson_ratio", scene.bind_options.poisson_ratio}};
   doc["camera"] = {{"target", point_json(scene.camera.target)},
                    {"yaw", scene.camera.yaw},
                    {"pitch", scene.camera.pitch},

@@ -443,6 +443,7 @@ void SceneAnimation::bind(Scene& scene) {
   if (cage_pose) {
     if (!scene.binding_usable()) bind_scene(scene);
     binding_ = scene.binding;
+    poisson_ratio_ = scene.bind_options.poisson_ratio;
   }
   bound_ = true;
 }
@@ -452,7 +453,7 @@ Eigen::MatrixXd SceneAnimation::positions_at(double t) const {
   const bool loop = timeline.loop();
   Eigen::MatrixXd P = mesh_->V;
   if (lbs_W_) P = lbs_W_->apply(lbs_controls(skeleton->skeleton.skinning_transforms(skeleton->at(t, loop))));
-  if (cage_pose) P = binding_->deform(cage_pose->evaluate(t, loop));
+  if (cage_pose) P = binding_->deform(cage_pose->evaluate(t, loop), poisson_ratio_);
   if (lattice) P = lattice->deform(lattice_pose->evaluate(t, loop));
   if (object_path) P = transform_points(P, object_path->at(t, loop));
   for (const auto& g : deformers) P = g.apply(P, t, loop);

@@ -93,6 +93,7 @@ struct SceneAnimation {
   std::shared_ptr<const Mesh> mesh_;  // the rest mesh (and the stack's faces)
   Eigen::MatrixXd rest_cage_;
   std::shared_ptr<const CageBinding> binding_;
+  double poisson_ratio_ = 0.3;  // the scene's, which may differ from the bound one (Somigliana)
   std::optional<WeightMatrix> lbs_W_;
   bool bound_ = false;
 };
