@@ -41,7 +41,10 @@ const char* const kUsage =
     "  --pose POSED_CAGE  posed cage: vertex positions by index, same vertex count as CAGE; its faces are\n"
     "                     ignored (topology comes from CAGE)\n"
     "  --coords METHOD    cage coordinates: mvc (mean value, default), hc (harmonic), gc (Green),\n"
-    "                     bary (barycentric, tetrahedral cages), mvc2d (2D mean value, planar meshes)\n"
+    "                     bary (barycentric, tetrahedral cages), mvc2d (2D mean value, planar meshes),\n"
+    "                     somig (Somigliana, 3D cages)\n"
+    "  --poisson-ratio NU Somigliana coordinates: Poisson ratio in [-0.9, 0.45] (default 0.3); higher keeps\n"
+    "                     volume more (a stretched part thins, a squashed one bulges)\n"
     "  --stack STACK.json apply a deformer stack instead of a cage (not combinable with --cage/--pose)\n"
     "  -o, --output OUT   output file (.obj, .gltf or .glb); an existing file is replaced only on success\n"
     "  --topk K           keep the K largest weights per mesh vertex (sparse weights, rows renormalised)\n"
@@ -59,6 +62,8 @@ const char* const kUsage =
 struct DeformArgs {
   std::string mesh, cage, pose, stack, output, coords = "mvc", cache;
   int topk = 0, threads = 0, grid = 64;
+  double poisson_ratio = kDefaultPoissonRatio;
+  bool poisson_ratio_given = false;
   bool coords_given = false, topk_given = false, grid_given = false, cache_given = false;
   bool keep_normals = false, quiet = false, help = false, move_joints = false;
 };
@@ -91,6 +96,15 @@ DeformArgs parse_args(int argc, char** argv) {
     else if (arg == "--topk") { a.topk = parse_int(arg, take(), 1); a.topk_given = true; }
     else if (arg == "--threads") a.threads = parse_int(arg, take(), 0);
     else if (arg == "--grid") { a.grid = parse_int(arg, take(), 2); a.grid_given = true; }
+    else if (arg == "--poisson-ratio") {
+      a.poisson_ratio = parse_double(arg, take());
+      a.poisson_ratio_given = true;
+      try {
+        check_poisson_ratio(a.poisson_ratio);
+      } catch (const Error& e) {
+        throw Error(arg, e.what());
+      }
+    }
     else if (arg == "--cache") { a.cache = take(); a.cache_given = true; }
     else if (arg == "--keep-normals") a.keep_normals = true;
     else if (arg == "--move-joints") a.move_joints = true;
@@ -104,8 +118,8 @@ DeformArgs parse_args(int argc, char** argv) {
   if (a.output.empty()) throw Error("missing -o OUT: the output file (.obj, .gltf or .glb)");
   if (!a.stack.empty()) {
     if (!a.cage.empty() || !a.pose.empty()) throw Error("--stack cannot be combined with --cage/--pose");
-    if (a.coords_given || a.topk_given || a.grid_given || a.cache_given)
-      throw Error("--coords, --topk, --grid and --cache apply to cage deformation, not to --stack");
+    if (a.coords_given || a.topk_given || a.grid_given || a.cache_given || a.poisson_ratio_given)
+      throw Error("--coords, --topk, --grid, --cache and --poisson-ratio apply to cage deformation, not to --stack");
     if (a.move_joints) throw Error("--move-joints applies to cage deformation (--cage/--pose), not to --stack");
   } else {
     if (a.cage.empty()) throw Error("missing --cage CAGE (or --stack STACK.json)");
@@ -183,6 +197,10 @@ int deform(const DeformArgs& a) {
     check_mesh_extension(a.cage);
     check_mesh_extension(a.pose);
     method = parse_coord_method(a.coords);
+    if (a.poisson_ratio_given && method != CoordMethod::Somigliana)
+      throw Error("--poisson-ratio", "applies to --coords somig, not " + coord_method_name(method));
+    if (a.topk_given && method == CoordMethod::Somigliana)
+      throw Error("--topk", "does not apply to somig (its weights are matrix entries, not a partition of unity)");
   }
 
   if (a.move_joints && lower_extension(a.output) == "obj")
@@ -234,6 +252,7 @@ int deform(const DeformArgs& a) {
     options.grid = a.grid;
     options.threads = a.threads;
     options.cache_dir = a.cache;
+    options.poisson_ratio = a.poisson_ratio;
     BindProgress progress(a.quiet, "binding (" + coord_method_name(method) + ")");
     const auto t0 = clock::now();
     CageBinding binding = bind_cage(mesh.V, cage, method, options, [&](double f) { return progress(f); });

@@ -55,7 +55,8 @@ const char* const kUsage =
     "  --pitch DEG         camera pitch above the ground plane (overrides --view)\n"
     "  --zoom F            magnification: 2 = twice as close (default 1)\n"
     "  --cage CAGE         rest cage for MESH; --pose POSED_CAGE its posed vertices; --coords METHOD\n"
-    "                      mvc (default), hc, gc, bary, mvc2d\n"
+    "                      mvc (default), hc, gc, bary, mvc2d, somig\n"
+    "  --poisson-ratio NU  somig: Poisson ratio in [-0.9, 0.45] (default 0.3, or the scene's)\n"
     "  --stack STACK.json  deformer stack applied after the cage (replaces a scene's \"stack\")\n"
     "  --frames A:B        render animation frames A..B (inclusive, 0-based; A alone = one frame);\n"
     "                      like export-anim: the scene's animation, then its deformer stack with its keys\n"
@@ -71,6 +72,8 @@ const char* const kUsage =
 struct RenderArgs {
   std::string input, cage, pose, coords, output, stack, frames;
   double fps = 0;
+  double poisson_ratio = 0;
+  bool poisson_ratio_given = false;
   int width = 1280, height = 960;
   std::string view;
   bool yaw_given = false, pitch_given = false;
@@ -127,6 +130,15 @@ RenderArgs parse_args(int argc, char** argv) {
     else if (arg == "--cage") a.cage = next();
     else if (arg == "--pose") a.pose = next();
     else if (arg == "--coords") { a.coords = next(); parse_coord_method(a.coords); }
+    else if (arg == "--poisson-ratio") {
+      a.poisson_ratio = parse_double(arg, next());
+      try {
+        check_poisson_ratio(a.poisson_ratio);
+      } catch (const Error& e) {
+        throw Error(arg, e.what());
+      }
+      a.poisson_ratio_given = true;
+    }
     else if (arg == "--stack") a.stack = next();
     else if (arg == "--frames") { a.frames = next(); parse_frame_range(a.frames, "--frames"); }
     else if (arg == "--fps") {
@@ -150,11 +162,14 @@ Scene make_scene(const RenderArgs& a) {
   if (is_scene) {
     if (!a.cage.empty() || !a.pose.empty() || !a.coords.empty())
       throw Error(a.input.empty() ? "--cage" : a.input, "--cage/--pose/--coords go with a MESH, not a scene file");
-    return load_scene(a.input.empty() ? resource_path("assets/default_scene.json") : a.input);
+    Scene scene = load_scene(a.input.empty() ? resource_path("assets/default_scene.json") : a.input);
+    if (a.poisson_ratio_given) scene.bind_options.poisson_ratio = a.poisson_ratio;  // overrides the file's
+    return scene;
   }
   if (!a.pose.empty() && a.cage.empty()) throw Error("--pose", "needs --cage (the rest cage)");
   Scene scene = scene_from_files(a.input, a.cage);
   if (!a.coords.empty()) scene.method = parse_coord_method(a.coords);
+  if (a.poisson_ratio_given) scene.bind_options.poisson_ratio = a.poisson_ratio;
   if (!a.pose.empty()) scene.posed_cage = load_pose(a.pose, *scene.cage);
   return scene;
 }
@@ -253,7 +268,7 @@ int run_render(int argc, char** argv) {
     }
   } else {
     Eigen::MatrixXd deformed = scene.mesh->V;
-    if (scene.binding_usable()) deformed = scene.binding->deform(scene.posed_cage);
+    if (scene.binding_usable()) deformed = scene.deformed_vertices();
     // Non-linear deformers run on the CPU after the cage; the GPU draws their result (identity W).
     if (scene.stack) deformed = scene.stack->apply(deformed, scene.mesh->F);
     positions.push_back(std::move(deformed));
@@ -323,7 +338,7 @@ int run_render(int argc, char** argv) {
   camera.zoom(1.0f / args.zoom);
 
   for (size_t k = 0; k < positions.size(); ++k) {
-    if (gpu_weights) renderer.set_controls(scene.binding->controls(cages[k]));
+    if (gpu_weights) renderer.set_controls(scene.binding->controls(cages[k], scene.bind_options.poisson_ratio));
     else renderer.set_deformed_positions(positions[k]);
     if (k == 0 && args.heatmap >= 0) {
       if (gpu_weights) {

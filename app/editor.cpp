@@ -561,8 +561,12 @@ void Editor::upload_cage_binding() {
     shown_heatmap_column_ = -2;
     positions_dirty_ = true;
   }
+  if (shown_poisson_ratio_ != scene_.bind_options.poisson_ratio) {  // Somigliana: a control change, no rebind
+    shown_poisson_ratio_ = scene_.bind_options.poisson_ratio;
+    positions_dirty_ = true;
+  }
   if (positions_dirty_ || drag_weights_) {
-    const Eigen::MatrixXd C = binding.controls(scene_.posed_cage);
+    const Eigen::MatrixXd C = binding.controls(scene_.posed_cage, scene_.bind_options.poisson_ratio);
     if (positions_dirty_) renderer_.set_controls(C);
     // Refreshed when no handle drag is live, and once at the start of a drag that began before
     // this binding was shown.
@@ -974,6 +978,11 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     execute(make_set_method(scene_, parse_coord_method(c.text)));
     settle_frames(2);
     if (!bind_error_.empty()) throw Error("method " + c.text + ": " + bind_error_);
+  } else if (v == "poisson-ratio") {
+    BindOptions o = scene_.bind_options;
+    o.poisson_ratio = n[0];
+    check_poisson_ratio(o.poisson_ratio);
+    execute(make_set_bind_options(scene_, o));
   } else if (v == "box-cage") {
     box_subdivisions_ = int(n[0]);
     execute(make_create_box_cage(scene_, box_subdivisions_));

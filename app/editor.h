@@ -231,6 +231,7 @@ class Editor {
   std::shared_ptr<const Mesh> shown_mesh_, shown_cage_;
   std::shared_ptr<const CageBinding> shown_binding_;
   Eigen::MatrixXd shown_pose_;
+  double shown_poisson_ratio_ = kDefaultPoissonRatio;  // Somigliana nu of the uploaded controls
   bool shown_stack_ = false;
   std::shared_ptr<const DeformerStack> shown_stack_ptr_;
   std::string shown_falloff_key_;

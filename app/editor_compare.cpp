@@ -1,5 +1,5 @@
-// Side-by-side comparison of coordinate methods (the lecture's "original / mean value / Green"
-// figure) with one synchronised camera, and the 2D view mode for planar meshes with 2D cages.
+// Side-by-side comparison of up to four coordinate methods, any of all_coord_methods(), and optionally
+// the original (the lecture's "original / mean value / Green" figure) with one synchronised camera, and the 2D view mode for planar meshes with 2D cages.
 // Each method panel shows W_method * C(posed cage) followed by the deformer stack, exactly as the
 // main view would with that method; bindings for the panels are computed once per mesh + cage on
 // worker threads.
@@ -21,7 +21,10 @@ std::vector<Editor::ComparePanel> Editor::compare_panels() const {
 }
 
 void Editor::set_comparison(bool original, const std::vector<CoordMethod>& methods) {
-  if (methods.size() + (original ? 1 : 0) > 3) throw Error("compare: at most three panels");
+  if (methods.size() > 4) throw Error("compare: at most four methods (and the original)");
+  for (size_t i = 0; i < methods.size(); ++i)
+    if (std::find(methods.begin(), methods.begin() + long(i), methods[i]) != methods.begin() + long(i))
+      throw Error("compare: " + coord_method_name(methods[i]) + " is listed twice");
   if (!methods.empty() && !scene_.has_cage()) throw Error("compare: the scene has no cage to compare methods on");
   if ((original || !methods.empty()) && skin_.present())
     throw Error("compare: the panels compare cage coordinates; the skeleton drives the mesh (remove it first)");
@@ -102,7 +105,7 @@ void Editor::draw_comparison(float sx, float sy) {
       auto& future = compare_bindings_[int(p.method)];
       if (future.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
         try {
-          V = future.get()->deform(scene_.posed_cage);
+          V = future.get()->deform(scene_.posed_cage, scene_.bind_options.poisson_ratio);
         } catch (const std::exception& e) {
           show_error(coord_method_name(p.method) + ": " + e.what());
         }

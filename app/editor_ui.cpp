@@ -105,13 +105,21 @@ const MethodInfo kMethods[] = {
     {CoordMethod::Green, "Green (gc)", "Lipman et al. 2008: vertices and face normals; quasi-conformal, preserves detail."},
     {CoordMethod::Barycentric, "Barycentric (bary)", "Tetrahedral barycentric coordinates: piecewise linear."},
     {CoordMethod::MeanValue2D, "Mean value 2D (mvc2d)", "2D mean value coordinates for planar cages (xy)."},
+    {CoordMethod::Somigliana, "Somigliana (somig)", "Chen et al. 2023: elasticity-derived matrix coordinates; the Poisson ratio controls volume and bulging."},
 };
 
-const MethodInfo& method_info(CoordMethod m) {
+// The label and hint of a method; a method without a row shows its short name.
+MethodInfo method_info(CoordMethod m) {
   for (const auto& i : kMethods)
     if (i.method == m) return i;
-  return kMethods[0];
+  return {m, nullptr, ""};
 }
+std::string method_label(CoordMethod m) {
+  const MethodInfo info = method_info(m);
+  return info.label ? info.label : coord_method_name(m);
+}
+
+constexpr size_t kMaxCompareMethods = 4;
 
 std::string file_name(const std::string& path) { return path.empty() ? "" : fs::path(path).filename().string(); }
 
@@ -277,13 +285,27 @@ void Editor::draw_cage_panel() {
 void Editor::draw_coordinates_panel() {
   if (!ImGui::CollapsingHeader("Coordinates", ImGuiTreeNodeFlags_DefaultOpen)) return;
   ImGui::SetNextItemWidth(-1);
-  if (ImGui::BeginCombo("##method", method_info(scene_.method).label)) {
-    for (const auto& m : kMethods) {
-      if (ImGui::Selectable(m.label, m.method == scene_.method) && m.method != scene_.method)
-        attempt([&] { execute(make_set_method(scene_, m.method)); });
-      if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.hint);
+  if (ImGui::BeginCombo("##method", method_label(scene_.method).c_str())) {
+    for (CoordMethod m : all_coord_methods()) {
+      if (ImGui::Selectable(method_label(m).c_str(), m == scene_.method) && m != scene_.method)
+        attempt([&] { execute(make_set_method(scene_, m)); });
+      if (ImGui::IsItemHovered() && *method_info(m).hint) ImGui::SetTooltip("%s", method_info(m).hint);
     }
     ImGui::EndCombo();
+  }
+  if (scene_.method == CoordMethod::Somigliana) {
+    // nu lives in the controls only: dragging re-evaluates W * C, it does not rebind.
+    float nu = float(scene_.bind_options.poisson_ratio);
+    ImGui::SetNextItemWidth(-1);
+    if (ImGui::SliderFloat("##poisson_ratio", &nu, float(kMinPoissonRatio), float(kMaxPoissonRatio),
+                           "Poisson ratio %.3f")) {
+      BindOptions o = scene_.bind_options;
+      o.poisson_ratio = std::clamp(double(nu), kMinPoissonRatio, kMaxPoissonRatio);
+      attempt([&] { execute(make_set_bind_options(scene_, o), true); });
+    }
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("Higher keeps volume more: a stretched part thins, a squashed one bulges.");
+    if (ImGui::IsItemDeactivated()) history_.close_merge();
   }
   if (scene_.method == CoordMethod::Harmonic) {
     int grid = scene_.bind_options.grid;
@@ -325,21 +347,25 @@ void Editor::draw_coordinates_panel() {
     ImGui::PopStyleColor();
     if (ImGui::SmallButton("Retry bind")) have_request_ = false;
   }
-  // Side by side: the original and up to three panels in all, one camera for all of them.
-  ImGui::TextDisabled("Compare side by side");
+  // Side by side: the original and up to four methods, one camera for all of them.
+  ImGui::TextDisabled("Compare side by side (up to %zu methods)", kMaxCompareMethods);
   bool original = compare_original_;
   bool changed = ImGui::Checkbox("original", &original);
   std::vector<CoordMethod> methods = compare_methods_;
-  for (size_t k = 0; k < std::size(kMethods); ++k) {
-    const MethodInfo& m = kMethods[k];
-    if (k != 2) ImGui::SameLine();  // two rows of three
-    bool on = std::find(methods.begin(), methods.end(), m.method) != methods.end();
-    if (ImGui::Checkbox(coord_method_name(m.method).c_str(), &on)) {
+  const auto& all = all_coord_methods();
+  for (size_t k = 0; k < all.size(); ++k) {
+    const CoordMethod m = all[k];
+    if ((k + 1) % 4 != 0) ImGui::SameLine();  // rows of four, "original" first
+    bool on = std::find(methods.begin(), methods.end(), m) != methods.end();
+    const bool full = !on && methods.size() >= kMaxCompareMethods;
+    if (full) ImGui::BeginDisabled();
+    if (ImGui::Checkbox(coord_method_name(m).c_str(), &on)) {
       changed = true;
-      if (on) methods.push_back(m.method);
-      else methods.erase(std::find(methods.begin(), methods.end(), m.method));
+      if (on) methods.push_back(m);
+      else methods.erase(std::find(methods.begin(), methods.end(), m));
     }
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", m.label);
+    if (full) ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", method_label(m).c_str());
   }
   if (changed) attempt([&] { set_comparison(original, methods); });
   bool flat = view_2d_;

@@ -37,6 +37,7 @@ const std::map<std::string, Signature>& signatures() {
       {"undo", {Args::None, 0, 0, "undo"}},
       {"redo", {Args::None, 0, 0, "redo"}},
       {"method", {Args::Text, 0, 0, "method NAME"}},
+      {"poisson-ratio", {Args::Numbers, 1, 1, "poisson-ratio NU"}},
       {"box-cage", {Args::Ints, 1, 1, "box-cage N"}},
       {"generate-cage", {Args::Numbers, 1, 2, "generate-cage MAX_TRIANGLES [OFFSET] [auto|x|y|z|none]"}},
       {"open", {Args::Text, 0, 0, "open PATH"}},

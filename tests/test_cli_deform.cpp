@@ -330,3 +330,36 @@ TEST_F(CliDeform, StackFileDeformsTheMesh) {
   write("bad_stack.json", R"({"deformers": [{"type": "twsit"}]})");
   expect_failure("mesh.obj --stack bad_stack.json", "bad_stack.json: deformer 1");
 }
+
+TEST_F(CliDeform, SomiglianaTakesThePoissonRatioAndFollowsATranslation) {
+  EXPECT_NE(run("--help").out.find("--poisson-ratio"), std::string::npos);
+  const Mesh mesh = load_mesh(path("mesh.obj"));
+  // A translated cage translates every vertex (Somigliana coordinates are exact for similarities).
+  CliResult r = run("mesh.obj --cage cage.obj --pose pose_moved.obj --coords somig --poisson-ratio 0.45 -o somig.obj");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("somig bind"), std::string::npos) << r.err;
+  const Mesh moved = load_mesh(path("somig.obj"));
+  ASSERT_EQ(moved.num_vertices(), mesh.num_vertices());
+  EXPECT_LT(((moved.V.rowwise() - Eigen::RowVector3d(1.5, -0.25, 2.0)) - mesh.V).cwiseAbs().maxCoeff(), 1e-6);
+  // A stretch is where the Poisson ratio shows: two ratios, two results.
+  std::string stretched;
+  const Mesh cage = parse_obj(kCage, "cage.obj");
+  for (Eigen::Index i = 0; i < cage.V.rows(); ++i)
+    stretched += "v " + std::to_string(1.6 * cage.V(i, 0)) + " " + std::to_string(cage.V(i, 1)) + " " +
+                 std::to_string(cage.V(i, 2)) + "\n";
+  write("pose_stretched.obj", stretched);
+  for (const char* nu : {"0", "0.45"}) {
+    r = run("mesh.obj --cage cage.obj --pose pose_stretched.obj --coords somig --quiet --poisson-ratio " +
+            std::string(nu) + " -o stretched_" + nu + ".obj");
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  const Mesh a = load_mesh(path("stretched_0.obj")), b = load_mesh(path("stretched_0.45.obj"));
+  EXPECT_GT((a.V - b.V).cwiseAbs().maxCoeff(), 1e-3);
+  // Bad values and combinations: one line, nothing written.
+  const std::string somig = "mesh.obj --cage cage.obj --pose pose_identity.obj --coords somig";
+  expect_failure(somig + " --poisson-ratio 0.5", "--poisson-ratio: somig: Poisson ratio 0.5 is outside [-0.9, 0.45]");
+  expect_failure(somig + " --poisson-ratio nan", "--poisson-ratio");
+  expect_failure(somig + " --topk 4", "--topk: does not apply to somig");
+  expect_failure("mesh.obj --cage cage.obj --pose pose_identity.obj --coords gc --poisson-ratio 0.2",
+                 "--poisson-ratio: applies to --coords somig, not gc");
+}

@@ -423,9 +423,39 @@ TEST_F(EditorDeformers, ComparisonAnd2DViewsLeaveTheEditedMeshAlone) {
   for (int h : {0, 1, 2}) C(h, 1) += 0.2;
   EXPECT_LT((cw::load_mesh(out.string()).V - scene.binding->deform(C)).cwiseAbs().maxCoeff(), 1e-6);
   EXPECT_TRUE(fs::exists(shot));
+  // Up to four methods (any of them, Somigliana included) beside the original; a fifth is refused.
   std::string err2;
-  EXPECT_NE(run_script(scene_path, "compare original mvc gc hc\nquit\n", err2), 0);
-  EXPECT_NE(err2.find("at most three"), std::string::npos) << err2;
+  EXPECT_EQ(run_script(scene_path, "compare original mvc gc hc somig\nwait 2\ncompare off\nquit\n", err2), 0) << err2;
+  EXPECT_NE(run_script(scene_path, "compare mvc gc hc somig bary\nquit\n", err2), 0);
+  EXPECT_NE(err2.find("at most four"), std::string::npos) << err2;
+  EXPECT_NE(run_script(scene_path, "compare gc gc\nquit\n", err2), 0);
+  EXPECT_NE(err2.find("gc is listed twice"), std::string::npos) << err2;
+}
+
+TEST_F(EditorDeformers, SomiglianaPoissonRatioIsAnUndoableControlEdit) {
+  // The bar bent by three handles; the Poisson ratio changes what is drawn and exported (GPU = CPU), and
+  // undo brings the previous ratio back, all from one W.
+  ASSERT_TRUE(on_path("xvfb-run"));
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  const fs::path at_045 = dir / "nu045.obj", at_default = dir / "nu_default.obj";
+  std::ostringstream s;
+  s << "method somig\nselect 0 1 2\ndrag 0.3 0.2 0\n"
+    << "poisson-ratio 0.45\nwait 2\ncheck-gpu\nexport " << at_045.string() << "\n"
+    << "undo\nwait 2\ncheck-gpu\nexport " << at_default.string() << "\nquit\n";
+  std::string err;
+  ASSERT_EQ(run_script(scene_path, s.str(), err), 0) << err;
+  Eigen::MatrixXd C = scene.posed_cage;
+  for (int h : {0, 1, 2}) C.row(h) += Eigen::RowVector3d(0.3, 0.2, 0);
+  const cw::CageBinding b = cw::bind_cage(scene.mesh->V, *scene.cage, cw::CoordMethod::Somigliana);
+  const Eigen::MatrixXd expected_045 = b.W.apply_exact(b.controls(C, 0.45));
+  const Eigen::MatrixXd expected_default = b.W.apply_exact(b.controls(C, cw::kDefaultPoissonRatio));
+  EXPECT_GT((expected_045 - expected_default).cwiseAbs().maxCoeff(), 1e-3) << "the ratio must matter here";
+  EXPECT_LT((cw::load_mesh(at_045.string()).V - expected_045).cwiseAbs().maxCoeff(), 1e-5);
+  EXPECT_LT((cw::load_mesh(at_default.string()).V - expected_default).cwiseAbs().maxCoeff(), 1e-5);
+  std::string err2;
+  EXPECT_NE(run_script(scene_path, "method somig\npoisson-ratio 0.5\nquit\n", err2), 0);
+  EXPECT_NE(err2.find("Poisson ratio 0.5 is outside"), std::string::npos) << err2;
 }
 
 TEST_F(EditorDeformers, PickAtRayCastsTheShownMeshAndPullsOneVertexByDelta) {

@@ -25,7 +25,7 @@ using cw_test::octahedron_cage;
 
 namespace {
 
-const std::vector<double> kRatios = {-0.5, 0.0, 0.3, 0.45, kMaxPoissonRatio};
+const std::vector<double> kRatios = {-0.5, 0.0, 0.3, 0.4, kMaxPoissonRatio};
 
 Eigen::MatrixXd similarity(const Eigen::MatrixXd& X, double scale) {
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.9, Eigen::Vector3d(1, 2, -0.5).normalized()).toRotationMatrix();

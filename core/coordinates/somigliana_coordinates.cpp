@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <string>
@@ -293,12 +294,16 @@ void somigliana_point_reference(const Vector3d& x, const SomiglianaCage& G, doub
   write_row(G, terms, row);
 }
 
-// The nearest face to x (Euclidean, through closest points); with its squared distance.
-Index nearest_face(const Vector3d& x, const SomiglianaCage& G, double* dist2) {
+// The nearest face to x (Euclidean, through closest points); with its squared distance. Faces whose
+// plane is farther than `cutoff` (or than the best so far) are skipped without a closest-point query.
+Index nearest_face(const Vector3d& x, const SomiglianaCage& G, double* dist2,
+                   double cutoff = std::numeric_limits<double>::infinity()) {
   Index best = 0;
   double best_d = std::numeric_limits<double>::infinity();
   for (Index t = 0; t < G.nt; ++t) {
     const Face& f = G.faces[static_cast<size_t>(t)];
+    const double plane = (x - f.p[0]).dot(f.n);
+    if (plane * plane > std::min(best_d, cutoff * cutoff)) continue;
     const Vector3d bc = closest_point_triangle_barycentric(x, f.p[0], f.p[1], f.p[2]);
     const double d = (bc(0) * f.p[0] + bc(1) * f.p[1] + bc(2) * f.p[2] - x).squaredNorm();
     if (d < best_d) best_d = d, best = t;
@@ -335,25 +340,29 @@ Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd&
   auto point = kernel == Kernel::Reference ? somigliana_point_reference : somigliana_point_fast;
   Eigen::MatrixXd W(P.rows(), cols);
   std::atomic<int> outside{0};
-  const Index chunk = 16;
+  // Rows are computed into a row-major block and written column by column: 64 rows make each column
+  // write 512 contiguous bytes (W is column-major and wide: 9 nv + 6 nt columns).
+  const Index chunk = 64;
   parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end) {
     thread_local std::vector<double> block;
     block.resize(static_cast<size_t>(chunk * cols));
     for (Index r = begin; r < end; ++r) {
       double* row = &block[static_cast<size_t>((r - begin) * cols)];
       const Vector3d x = P.row(r).transpose();
+      // Only faces whose plane passes within the band can be near (most points skip every query).
       double near_d2 = 0;
-      const Index nearest = nearest_face(x, G, &near_d2);
+      Index nearest = nearest_face(x, G, &near_d2, kNear * G.diag);
       const bool near = near_d2 <= kNear * G.diag * kNear * G.diag;
       const Vector3d at = near ? moved_inside(x, G, nearest) : x;
       point(at, G, row);
       double winding = 0;
       for (Index i = 0; i < nv; ++i) winding += row[i];
-      const Face& f = G.faces[static_cast<size_t>(nearest)];
       if (winding < 0.5) {
         ++outside;
-        add_tetrahedron_barycentric(at, f, CV, 1.0, row);
+        if (!near) nearest = nearest_face(x, G, &near_d2);
+        add_tetrahedron_barycentric(at, G.faces[static_cast<size_t>(nearest)], CV, 1.0, row);
       }
+      const Face& f = G.faces[static_cast<size_t>(nearest)];
       if (near) {
         add_tetrahedron_barycentric(x, f, CV, 1.0, row);
         add_tetrahedron_barycentric(at, f, CV, -1.0, row);
@@ -390,9 +399,12 @@ const Matrix3d& traceless_basis(int q) {
 }  // namespace
 
 void check_poisson_ratio(double nu) {
-  if (!std::isfinite(nu) || nu < kMinPoissonRatio || nu > kMaxPoissonRatio)
-    throw Error("somig: Poisson ratio " + std::to_string(nu) + " is outside [" + std::to_string(kMinPoissonRatio) +
-                ", " + std::to_string(kMaxPoissonRatio) + "]");
+  if (!std::isfinite(nu) || nu < kMinPoissonRatio || nu > kMaxPoissonRatio) {
+    char text[160];
+    std::snprintf(text, sizeof text, "somig: Poisson ratio %g is outside [%g, %g] (1/2 is incompressible)", nu,
+                  kMinPoissonRatio, kMaxPoissonRatio);
+    throw Error(text);
+  }
 }
 
 Index somigliana_columns(Index nv, Index nt) { return 9 * nv + 6 * nt; }

@@ -33,6 +33,7 @@
 // bulk stiffness infinite (kappa, k2 diverge); the accepted range is [kMinPoissonRatio, kMaxPoissonRatio].
 // Choices made here where the paper's text was not at hand: the normal column of A_t (Green's stretch times
 // the posed normal), the per-vertex rotation (area-weighted face maps) and the exterior extension below.
+// The face terms carry 1 / (1 - 2 nu): away from similarities, strong poses bulge visibly above nu ~ 0.35.
 //
 // Exterior and near-cage points: the identity gives 0 outside the cage (detected by sum_i phi_i < 1/2);
 // such rows add the barycentric coordinates of x in the tetrahedron made of the nearest face and the cage
@@ -53,7 +54,7 @@
 namespace cw {
 
 constexpr double kMinPoissonRatio = -0.9;
-constexpr double kMaxPoissonRatio = 0.49;
+constexpr double kMaxPoissonRatio = 0.45;  // above ~0.35 strong poses already bulge visibly (README)
 constexpr double kDefaultPoissonRatio = 0.3;
 
 // Throws cw::Error naming the value when nu is not finite or outside [kMinPoissonRatio, kMaxPoissonRatio].
