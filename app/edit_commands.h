@@ -44,10 +44,17 @@ class History {
   size_t redo_count() const { return undone_.size(); }
   // Bumped by every execute/undo/redo; the editor compares it to know the scene changed.
   unsigned long revision() const { return revision_; }
+  // Names the document state the history is at: every execute (and merge) makes a new state, undo and
+  // redo return to earlier ones. Equal values mean equal documents, so "modified since saved" is
+  // state() != the state at the save (undo back to it = clean).
+  unsigned long state() const { return done_ids_.empty() ? base_state_ : done_ids_.back(); }
 
  private:
   std::vector<std::unique_ptr<EditCommand>> done_;
   std::vector<std::unique_ptr<EditCommand>> undone_;
+  std::vector<unsigned long> done_ids_, undone_ids_;  // the state after each command
+  unsigned long base_state_ = 0;                      // the state below the oldest kept command
+  unsigned long next_state_ = 1;
   bool merge_open_ = false;
   unsigned long revision_ = 0;
   size_t max_entries_ = 512;
@@ -55,7 +62,8 @@ class History {
 
 // ---- the editor's commands -------------------------------------------------------------------
 // Posed positions of some cage vertices go from `before` to `after` (rows match `indices`).
-// Used for dragging handles, numeric edits and reset. Merges with a command of the same `kind` on
+// Used for dragging handles, numeric edits, transforms and reset ("move", "set", "rotate", "scale",
+// "reset" name the step). Merges with a command of the same `kind` on
 // the same indices (a drag updates `after`, keeps the first `before`).
 std::unique_ptr<EditCommand> make_set_cage_positions(const Scene& scene, std::vector<int> indices,
                                                      const Eigen::MatrixXd& after, const std::string& kind);

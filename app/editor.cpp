@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "app/commands.h"
+#include "app/tools/tools.h"
 #include "core/base/error.h"
 #include "core/animation/euler_angles.h"
 #include "core/animation/cage_skin.h"
@@ -67,6 +68,19 @@ Editor::Editor(WindowContext& window, Renderer& renderer, float ui_scale)
     : window_(window), renderer_(renderer), ui_scale_(ui_scale) {
   renderer_.style().pixel_scale = ui_scale;
   panel_w_ = 360.0f * ui_scale;
+  tools_[Tool::Cage] = make_cage_handles_tool(*this);
+  tools_[Tool::Pull] = make_pick_pull_tool(*this);
+  tools_[Tool::Lattice] = make_points_tool(*this);
+  tools_[Tool::Skin] = make_skin_joints_tool(*this);
+  box_tool_ = make_box_select_tool(*this);
+}
+
+Editor::~Editor() = default;
+
+void Editor::end_tool_drag() {
+  if (drag_ == Drag::Tool && tool_dragging_) tool_dragging_->cancel();
+  tool_dragging_ = nullptr;
+  drag_ = Drag::None;
 }
 
 // ---- messages ----
@@ -103,6 +117,12 @@ void Editor::open_document(Scene scene) {
   have_request_ = false;
   bind_error_.clear();
   bind_seconds_ = 0.0;
+  end_tool_drag();
+  transform_.reset();  // its saved state belongs to the previous document
+  transform_kind_.reset();
+  locked_.clear();
+  hidden_.clear();
+  hidden_cage_.reset();
   drag_ = Drag::None;
   // Tool state belongs to the previous document.
   tool_ = Tool::Cage;
@@ -135,7 +155,8 @@ void Editor::open_document(Scene scene) {
   offer_box_cage_ = !scripted_ && !scene_.has_cage();
   std::string name = scene_.path.empty() ? scene_.mesh_file : scene_.path;
   show_info("Opened " + fs::path(name).filename().string());
-  glfwSetWindowTitle(window_.window(), ("cagewarp — " + fs::path(name).filename().string()).c_str());
+  document_.opened(scene_.path, fs::path(name).filename().string(), history_.state());
+  document_tick();  // the title
   if (!skin_error.empty()) show_error(skin_error);
 }
 
@@ -232,11 +253,20 @@ void Editor::export_deformed(const std::string& path) {
   show_info("Exported " + path);
 }
 
+Scene Editor::document_snapshot() const {
+  Scene scene = scene_;
+  scene.camera = params_from_camera(camera_);
+  store_skeleton(scene, skin_);  // "animation"."skeleton" in the format export-anim reads
+  return scene;
+}
+
 void Editor::save_scene_as(const std::string& path) {
   scene_.camera = params_from_camera(camera_);
-  store_skeleton(scene_, skin_);  // "animation"."skeleton" in the format export-anim reads
+  store_skeleton(scene_, skin_);
   save_scene(scene_, path);
   scene_.path = fs::absolute(path).lexically_normal().string();
+  document_.saved(scene_.path, history_.state());
+  document_tick();  // the title, and the recovery file goes: nothing to recover
   show_info("Saved " + path);
 }
 
@@ -254,6 +284,7 @@ int Editor::pick_handle(float x, float y) const {
   int best = -1;
   float best_depth = 2.0f;
   for (Eigen::Index i = 0; i < scene_.posed_cage.rows(); ++i) {
+    if (hidden(int(i))) continue;
     bool front = false;
     const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
     if (!front || s.z < -1.0f || s.z > 1.0f) continue;
@@ -272,7 +303,8 @@ void Editor::select(const std::vector<int>& indices, bool add) {
       throw Error("cage vertex " + std::to_string(i) + " does not exist (the cage has " +
                   std::to_string(scene_.cage_vertex_count()) + " vertices)");
   if (!add) scene_.selection.clear();
-  scene_.selection.insert(scene_.selection.end(), indices.begin(), indices.end());
+  for (int i : indices)
+    if (!hidden(i)) scene_.selection.push_back(i);  // box, all, linked, grow, invert: never a hidden one
   scene_.sanitize_selection();
 }
 
@@ -323,6 +355,7 @@ std::optional<Eigen::Vector3d> Editor::view_plane_point(const glm::vec2& p, cons
 
 void Editor::drag_screen(float dx, float dy) {
   if (scene_.selection.empty()) throw Error("drag-screen: no handles selected");
+  if (unlocked(scene_.selection).empty()) throw Error("drag-screen: the selected handles are locked");
   const Eigen::Vector3d anchor = selection_centroid();
   bool front = false;
   const glm::vec3 s = camera_.project(to_glm(anchor), view_w_, view_h_, &front);
@@ -333,7 +366,7 @@ void Editor::drag_screen(float dx, float dy) {
   // Applied in steps, merged into one command, as a mouse drag over several frames would be.
   const int steps = 4;
   const Eigen::Vector3d step = (*b - *a) / steps;
-  for (int k = 0; k < steps; ++k) execute(make_move_handles(scene_, scene_.selection, step), true);
+  for (int k = 0; k < steps; ++k) execute(make_move_handles(scene_, unlocked(scene_.selection), step), true);
   history_.close_merge();
 }
 
@@ -405,6 +438,7 @@ long long Editor::exact_gpu_weight_limit() const { return renderer_.software_ras
 
 void Editor::sync_renderer() {
   sync_mesh_and_cage();
+  renderer_.set_hidden_handles(previewing_cage() ? std::vector<int>{} : hidden_handles());
   if (comparing()) {  // draw_comparison uploads each panel's positions itself
     if (shown_heatmap_column_ != -1) renderer_.set_heatmap_column(-1);
     shown_heatmap_column_ = -1;
@@ -441,7 +475,7 @@ void Editor::sync_renderer() {
     upload_cage_binding();
   } else if (shown_binding_ || shown_skin_) {
     // The binding no longer fits (new cage or mesh): show the rest mesh until the new one is ready.
-    renderer_.set_mesh(*scene_.mesh);
+    show_scene_mesh();
     shown_binding_.reset();
     shown_skin_.reset();
     shown_heatmap_column_ = -2;
@@ -454,14 +488,27 @@ void Editor::sync_renderer() {
     renderer_.set_selected_handles(selection);
     shown_selection_ = selection;
   }
-  renderer_.set_hovered_handle(hovered_);
+  renderer_.set_hovered_handle(hidden(hovered_) ? -1 : hovered_);
+}
+
+// The scene's mesh into the renderer, with its materials (read once per mesh; their warnings go to the
+// status line and stderr).
+void Editor::show_scene_mesh() {
+  renderer_.set_mesh(*scene_.mesh);
+  if (materials_mesh_ != scene_.mesh) {
+    materials_ = read_mesh_materials(*scene_.mesh);
+    materials_mesh_ = scene_.mesh;
+    for (const std::string& w : materials_.warnings) std::fprintf(stderr, "cagewarp: warning: %s\n", w.c_str());
+    if (!materials_.warnings.empty()) show_error(materials_.warnings.front());
+  }
+  renderer_.set_materials(*scene_.mesh, materials_);
 }
 
 // The renderer's mesh and cage as in the scene (a new mesh resends everything; a posed cage only its
 // positions).
 void Editor::sync_mesh_and_cage() {
   if (shown_mesh_ != scene_.mesh) {
-    renderer_.set_mesh(*scene_.mesh);
+    show_scene_mesh();
     shown_mesh_ = scene_.mesh;
     shown_binding_.reset();
     shown_skin_.reset();
@@ -491,7 +538,7 @@ void Editor::sync_mesh_and_cage() {
 // Back from the comparison: the renderer holds identity W and CPU positions.
 void Editor::leave_comparison() {
   compare_shown_ = false;
-  renderer_.set_mesh(*scene_.mesh);
+  show_scene_mesh();
   shown_binding_.reset();
   shown_skin_.reset();
   shown_lattice_.reset();
@@ -570,7 +617,7 @@ void Editor::upload_cage_binding() {
     if (positions_dirty_) renderer_.set_controls(C);
     // Refreshed when no handle drag is live, and once at the start of a drag that began before
     // this binding was shown.
-    if (drag_weights_ && (drag_ != Drag::Handles || offsets_controls_.rows() == 0) &&
+    if (drag_weights_ && ((!dragging_tool(Tool::Cage) && !transform_) || offsets_controls_.rows() == 0) &&
         (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
       renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
       offsets_controls_ = C;
@@ -619,127 +666,106 @@ void Editor::sync_heatmap(bool usable, bool use_stack, bool skinned) {
 
 // ---- input ----
 
+// Mouse buttons come from the queue (queue_mouse_event), each at the position where it happened; the
+// cursor position of the frame moves a live drag.
 void Editor::handle_viewport_input() {
   ImGuiIO& io = ImGui::GetIO();
   const glm::vec2 mouse(io.MousePos.x, io.MousePos.y);
   const bool mouse_valid = io.MousePos.x > -1e30f;
   const bool over_view = mouse_valid && in_view(mouse.x, mouse.y) && !io.WantCaptureMouse;
-  hovered_ = (over_view && drag_ == Drag::None && !comparing() && tool_ == Tool::Cage) ? pick_handle(mouse.x, mouse.y) : -1;
-  hovered_joint_ = (over_view && drag_ == Drag::None && tool_ == Tool::Skin) ? pick_joint(mouse.x, mouse.y) : -1;
-
-  if (drag_ == Drag::None && over_view) {
-    const bool box_key = ImGui::IsKeyDown(GLFW_KEY_B);
-    if (ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
-      press_pos_ = last_mouse_ = mouse;
-      drag_moved_ = false;
-      // Comparison panels are for looking: handles are edited in the single view.
-      const int hit = io.KeyAlt || tool_ != Tool::Cage || comparing() ? -1 : pick_handle(mouse.x, mouse.y);
-      bool tool_drag = false;
-      if (!io.KeyAlt && !io.KeyCtrl && !box_key && tool_ != Tool::Cage && !comparing())
-        attempt([&] { tool_drag = begin_tool_drag(mouse); });
-      if (tool_drag) {
-        // Pull / lattice point drag started
-      } else if (io.KeyCtrl || box_key) {
-        drag_ = Drag::Box;
-        box_add_ = io.KeyShift;
-      } else if (io.KeyAlt || hit < 0) {
-        drag_ = Drag::Orbit;
-      } else {
-        click(mouse.x, mouse.y, io.KeyShift);
-        const bool selected = std::find(scene_.selection.begin(), scene_.selection.end(), hit) != scene_.selection.end();
-        if (selected) {
-          drag_ = Drag::Handles;
-          drag_anchor_ = selection_centroid();
-          auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_);
-          drag_start_hit_ = p ? *p : drag_anchor_;
-          drag_applied_.setZero();
-        }
-      }
-    } else if (ImGui::IsMouseClicked(ImGuiMouseButton_Middle) ||
-               (ImGui::IsMouseClicked(ImGuiMouseButton_Right) && io.KeyShift)) {
-      drag_ = Drag::Pan;
-      last_mouse_ = mouse;
-    } else if (ImGui::IsMouseClicked(ImGuiMouseButton_Right)) {
-      drag_ = Drag::Orbit;
-      last_mouse_ = mouse;
-    }
-    if (io.MouseWheel != 0.0f) camera_.zoom(std::pow(0.88f, io.MouseWheel));
+  hovered_ = hovered_joint_ = -1;
+  // Comparison panels are for looking: handles are edited in the single view.
+  if (over_view && drag_ == Drag::None && !comparing()) {
+    ToolInput in;
+    in.mouse = mouse;
+    tools_.at(tool_)->hover(in);
   }
+  std::vector<MouseEvent> events;
+  events.swap(mouse_events_);
+  for (const MouseEvent& e : events) {
+    if (e.kind == MouseEvent::Kind::Press && drag_ == Drag::None) {
+      // ImGui knows only the frame's cursor: a press where the cursor still is goes to ImGui when it wants it.
+      const bool to_imgui = io.WantCaptureMouse && glm::length(e.position - mouse) < 2.0f;
+      if (in_view(e.position.x, e.position.y) && !to_imgui) viewport_press(e);
+    } else if (e.kind == MouseEvent::Kind::Move && drag_ != Drag::None) {
+      viewport_motion(e.position, nullptr);
+    } else if (e.kind == MouseEvent::Kind::Release && drag_ != Drag::None && e.button == drag_button_) {
+      viewport_motion(e.position, &e);
+    }
+  }
+  if (drag_ != Drag::None && mouse_valid) viewport_motion(mouse, nullptr, io.MouseWheel);
+  // A release the queue never saw (focus lost while dragging): end the drag where the cursor is.
+  if (drag_ != Drag::None && !scripted_ && !ImGui::IsMouseDown(drag_button_)) {
+    MouseEvent release;
+    release.kind = MouseEvent::Kind::Release;
+    release.button = drag_button_;
+    release.position = mouse;
+    viewport_motion(mouse, &release);
+  }
+  if (over_view && drag_ == Drag::None && io.MouseWheel != 0.0f) camera_.zoom(std::pow(0.88f, io.MouseWheel));
+}
 
-  const bool any_down = ImGui::IsMouseDown(0) || ImGui::IsMouseDown(1) || ImGui::IsMouseDown(2);
-  const glm::vec2 delta = mouse - last_mouse_;
+void Editor::viewport_press(const MouseEvent& e) {
+  press_pos_ = last_mouse_ = e.position;
+  drag_moved_ = false;
+  drag_button_ = e.button;
+  if (e.button == 2 || (e.button == 1 && e.shift)) {
+    drag_ = Drag::Pan;
+    return;
+  }
+  if (e.button == 1) {
+    drag_ = Drag::Orbit;
+    return;
+  }
+  ToolInput in;
+  in.mouse = e.position;
+  in.shift = e.shift;
+  in.ctrl = e.ctrl;
+  in.alt = e.alt;
+  ViewportTool::Press took = ViewportTool::Press::Ignored;
+  ViewportTool* target = tools_.at(tool_).get();
+  if (e.ctrl || ImGui::IsKeyDown(GLFW_KEY_B)) {
+    target = box_tool_.get();
+    took = target->press(in);
+  } else if (!e.alt && !comparing()) {
+    took = target->press(in);
+  }
+  if (took == ViewportTool::Press::Dragging) {
+    drag_ = Drag::Tool;
+    tool_dragging_ = target;
+  } else if (took == ViewportTool::Press::Ignored) {
+    drag_ = Drag::Orbit;
+  }
+}
+
+// The live drag follows `mouse`; with `release`, the drag ends there.
+void Editor::viewport_motion(const glm::vec2& mouse, const MouseEvent* release, float wheel) {
   if (glm::length(mouse - press_pos_) > 3.0f) drag_moved_ = true;
-  switch (drag_) {
-    case Drag::Orbit:
-      if (view_2d_) camera_.pan(delta.x, delta.y, view_h_);  // 2D: no rotation out of the plane
-      else camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
-      if (!any_down) {
-        if (!drag_moved_ && !io.KeyShift && ImGui::IsMouseReleased(0)) {  // click on empty space
-          scene_.selection.clear();
-          if (tool_ == Tool::Skin) joint_ = -1;
-        }
-      }
-      break;
-    case Drag::Pan:
-      camera_.pan(delta.x, delta.y, view_h_);
-      break;
-    case Drag::Handles:
-      if (drag_moved_ && !scene_.selection.empty()) {
-        if (auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_)) {
-          Eigen::Vector3d total = *p - drag_start_hit_;
-          // X / Y / Z held: constrain to that world axis.
-          for (int axis = 0; axis < 3; ++axis)
-            if (ImGui::IsKeyDown(GLFW_KEY_X + axis)) {
-              const double along = total[axis];
-              total.setZero();
-              total[axis] = along;
-            }
-          const Eigen::Vector3d step = total - drag_applied_;
-          if (step.norm() > 0) {
-            attempt([&] { execute(make_move_handles(scene_, scene_.selection, step), true); });
-            drag_applied_ = total;
-          }
-        }
-      }
-      break;
-    case Drag::Pull:
-    case Drag::LatticePoint:
-      if (drag_ == Drag::Pull && io.MouseWheel != 0.0f)  // wheel: more / fewer rings during the drag
-        attempt([&] { set_falloff(std::max(0, pick_rings_ + (io.MouseWheel > 0 ? 1 : -1)), pick_exponent_); });
-      if (drag_moved_) {
-        if (auto p = view_plane_point(to_view(mouse.x, mouse.y), drag_anchor_)) {
-          const Eigen::Vector3d total = *p - drag_start_hit_;
-          const Eigen::Vector3d step = total - drag_applied_;
-          if (step.norm() > 0) {
-            attempt([&] {
-              if (drag_ == Drag::Pull) pull(step, pull_entry_ >= 0);
-              else move_lattice_point(lattice_entry_, lattice_point_, step, true);
-            });
-            drag_applied_ = total;
-          }
-        }
-      }
-      break;
-    case Drag::Joint:
-      attempt([&] { update_joint_drag(mouse); });
-      break;
-    case Drag::Box: {
-      ImDrawList* dl = ImGui::GetForegroundDrawList();
-      dl->AddRectFilled(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 40));
-      dl->AddRect(ImVec2(press_pos_.x, press_pos_.y), ImVec2(mouse.x, mouse.y), IM_COL32(255, 150, 40, 220));
-      if (!ImGui::IsMouseDown(0)) select_box(press_pos_.x, press_pos_.y, mouse.x, mouse.y, box_add_);
-      break;
-    }
-    case Drag::None:
-      break;
-  }
+  const glm::vec2 delta = mouse - last_mouse_;
   last_mouse_ = mouse;
-  if (drag_ != Drag::None && !any_down) {
-    if (drag_ == Drag::Handles || drag_ == Drag::Pull || drag_ == Drag::LatticePoint || drag_ == Drag::Joint) {
-      history_.close_merge();
-      if (drag_moved_) show_info(history_.undo_name());
-      pull_entry_ = -1;
+  if (drag_ == Drag::Orbit) {
+    if (view_2d_) camera_.pan(delta.x, delta.y, view_h_);  // 2D: no rotation out of the plane
+    else camera_.orbit(-0.35f * delta.x, 0.35f * delta.y);
+    if (release && !drag_moved_ && !release->shift && drag_button_ == 0) {  // click on empty space
+      scene_.selection.clear();
+      if (tool_ == Tool::Skin) joint_ = -1;
     }
+  } else if (drag_ == Drag::Pan) {
+    camera_.pan(delta.x, delta.y, view_h_);
+  } else if (drag_ == Drag::Tool) {
+    const ImGuiIO& io = ImGui::GetIO();
+    ToolInput in;
+    in.mouse = mouse;
+    in.shift = release ? release->shift : io.KeyShift;
+    in.ctrl = io.KeyCtrl;
+    in.alt = io.KeyAlt;
+    in.moved = drag_moved_;
+    in.wheel = wheel;
+    tool_dragging_->drag(in);
+    if (release) tool_dragging_->release(in);
+  }
+  if (release) {
+    tool_dragging_ = nullptr;
     drag_ = Drag::None;
   }
 }
@@ -757,11 +783,11 @@ void Editor::handle_shortcuts() {
     else attempt([&] { save_scene_as(scene_.path); }, true);
   }
   if (ctrl && pressed(GLFW_KEY_E)) open_file_dialog(FileAction::Export);
-  if (ctrl && pressed(GLFW_KEY_Q)) quit_ = true;
+  if (ctrl && pressed(GLFW_KEY_Q)) request(GuardedAction::Quit);
   if (ctrl && pressed(GLFW_KEY_A) && !skin_.present()) {  // the cage is hidden under a skeleton
     std::vector<int> all(size_t(scene_.cage_vertex_count()));
     for (size_t i = 0; i < all.size(); ++i) all[i] = int(i);
-    scene_.selection = all;
+    select(all, false);
   }
   if (ctrl || io.WantCaptureKeyboard) return;
   if (pressed(GLFW_KEY_F) || pressed(GLFW_KEY_HOME)) frame_all();
@@ -770,7 +796,13 @@ void Editor::handle_shortcuts() {
     scene_.selection.clear();
     joint_ = -1;
   }
-  if (pressed(GLFW_KEY_H)) show_heatmap_ = !show_heatmap_;
+  if (pressed(GLFW_KEY_W)) show_heatmap_ = !show_heatmap_;
+  if (pressed(GLFW_KEY_H) && tool_ == Tool::Cage && !transform_) io.KeyAlt ? unhide_all() : hide_selection();
+  if (!ImGui::IsKeyDown(GLFW_KEY_B)) {  // G / R / S: grab, rotate, scale (Blender's keys)
+    if (pressed(GLFW_KEY_G)) attempt([&] { begin_transform(TransformKind::Translate); });
+    if (pressed(GLFW_KEY_R)) attempt([&] { begin_transform(TransformKind::Rotate); });
+    if (pressed(GLFW_KEY_S)) attempt([&] { begin_transform(TransformKind::Resize); });
+  }
 }
 
 void Editor::handle_drops() {
@@ -779,7 +811,7 @@ void Editor::handle_drops() {
   files.swap(dropped_);
   for (const std::string& path : files) {
     if (lower_extension(path) == "json") {
-      attempt([&] { open_path(path); }, true);
+      attempt([&] { request(GuardedAction::Open, path); }, true);
     } else if (is_mesh_extension(path)) {
       drop_pending_ = path;  // ask: mesh, cage or pose?
     } else {
@@ -802,7 +834,8 @@ void Editor::frame() {
   const auto frame_start = std::chrono::steady_clock::now();
   if (!screenshot_request_.empty()) screenshot_path_.swap(screenshot_request_);
   screenshot_request_.clear();
-  if (glfwWindowShouldClose(window_.window())) quit_ = true;
+  if (glfwWindowShouldClose(window_.window())) on_window_close();  // e.g. the script's close-window
+  document_tick();
 
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplGlfw_NewFrame();
@@ -820,12 +853,17 @@ void Editor::frame() {
     advance_playback(std::min(dt, 0.25));
   }
   draw_ui();
-  handle_shortcuts();
-  handle_viewport_input();
+  const bool modal = transforming();  // a modal transform takes this frame's mouse and keys
+  handle_transform_input();
+  if (!modal) {
+    handle_shortcuts();
+    handle_viewport_input();
+  }
   sync_binding();
   sync_cage_generation();
   sync_skin();
   scene_.sanitize_selection();
+  if (!hidden_.empty()) select(std::vector<int>(scene_.selection), false);  // an undo may bring a hidden one back
   try {
     sync_renderer();
   } catch (const std::exception& e) {
@@ -845,7 +883,7 @@ void Editor::frame() {
   // The 3D view fills the window left of the inspector, from the bottom edge to the menu bar
   // (GL's viewport origin is bottom-left); the status bar overlays its bottom strip.
   // Aliased but about twice as fast on software GL while something is being dragged; smooth when still.
-  renderer_.set_multisample(drag_ == Drag::None);
+  renderer_.set_multisample(drag_ == Drag::None && !transform_);
   if (comparing()) draw_comparison(sx, sy);
   else renderer_.draw(camera_, std::max(1, int(view_w_ * sx)), std::max(1, int(view_h_ * sy)));
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -903,7 +941,9 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
       if (!bind_error_.empty() && scene_.has_cage() && !scene_.binding_usable())
         throw Error("the scene could not be bound: " + bind_error_);
       const std::string& v = c.verb;
-      if (v == "quit") return 0;
+      if (v == "quit") return 0;  // at once, as a script's end does (no prompt)
+      if (transforming() && !allowed_during_transform(v))
+        throw Error(v + ": a transform is running (transform-confirm or transform-cancel first)");
       if (v == "wait") {
         settle_frames(int(c.numbers[0]));
       } else if (v == "add-deformer" || v == "set-param" || v == "toggle-deformer" || v == "move-deformer" ||
@@ -912,10 +952,12 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
                  v == "move-lattice-point") {
         run_deformer_script_command(c);
       } else if (!run_scene_script_command(c) && !run_view_script_command(c) && !run_skin_script_command(c) &&
-                 !run_timeline_script_command(c) && !run_cage_script_command(c)) {
+                 !run_timeline_script_command(c) && !run_cage_script_command(c) &&
+                 !run_document_script_command(c) && !run_transform_script_command(c)) {
         throw Error("command '" + v + "' is not implemented");
       }
       settle_frames(1);
+      if (quit_) return 0;  // a request or prompt answer that quits
     } catch (const std::exception& e) {
       std::fprintf(stderr, "cagewarp: %s: %s\n", where.c_str(), e.what());
       return 1;
@@ -949,15 +991,47 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
     click(s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f, false);  // a pixel off centre, as a hand would
     if (scene_.selection.empty()) throw Error("click on handle " + std::to_string(i) + " picked nothing");
+  } else if (v == "mouse-gesture" || v == "drag-handle-gesture") {
+    // Press, four moves and release queued as GLFW would deliver them within one slow frame.
+    glm::vec2 from{float(n[0]), float(n[1])};
+    glm::vec2 by{float(n[2]) - from.x, float(n[3]) - from.y};
+    if (v == "drag-handle-gesture") {
+      const int i = int(n[0]);
+      if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
+      bool front = false;
+      const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+      if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
+      from = {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
+      by = {float(n[1]), float(n[2])};
+    }
+    MouseEvent e;
+    e.shift = c.text == "shift";
+    e.ctrl = c.text == "ctrl";
+    e.kind = MouseEvent::Kind::Press;
+    e.position = from;
+    queue_mouse_event(e);
+    e.kind = MouseEvent::Kind::Move;
+    for (int k = 1; k <= 4; ++k) {
+      e.position = from + by * (float(k) / 4.0f);
+      queue_mouse_event(e);
+    }
+    e.kind = MouseEvent::Kind::Release;
+    queue_mouse_event(e);
+    settle_frames(1);  // all of it in one frame
+    if (!mouse_events_.empty()) throw Error(v + ": the queued events were not handled");
   } else if (v == "expect-selected") {
     if (scene_.selection.size() != size_t(n[0]))
       throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
                   std::to_string(scene_.selection.size()));
+  } else if (v == "drag" && (soft_.on || mirror_axis_ >= 0)) {  // the soft / mirrored motion: one transform
+    if (scene_.selection.empty()) throw Error("drag: no handles selected");
+    transform_selection(translate_by(transform_pivot(), Eigen::Vector3d(n[0], n[1], n[2])), "move");
   } else if (v == "drag") {
     if (scene_.selection.empty()) throw Error("drag: no handles selected");
+    if (unlocked(scene_.selection).empty()) throw Error("drag: the selected handles are locked");
     const Eigen::Vector3d step = Eigen::Vector3d(n[0], n[1], n[2]) / 4.0;
     for (int k = 0; k < 4; ++k) {  // several merged steps, like a mouse drag
-      execute(make_move_handles(scene_, scene_.selection, step), true);
+      execute(make_move_handles(scene_, unlocked(scene_.selection), step), true);
       settle_frames(1);
     }
     history_.close_merge();
@@ -1014,6 +1088,8 @@ bool Editor::run_view_script_command(const ScriptCommand& c) {
     frame_selection();
   } else if (v == "heatmap") {
     show_heatmap_ = c.text == "on";
+  } else if (v == "materials") {
+    renderer_.style().show_materials = c.text == "on";
   } else if (v == "gpu-weights") {
     gpu_weights_mode_ = c.text == "fast" ? GpuWeights::Fast : c.text == "exact" ? GpuWeights::Exact : GpuWeights::Auto;
   } else if (v == "expect-gpu-weights") {
@@ -1071,6 +1147,7 @@ namespace {
 
 Editor* g_editor = nullptr;
 bool g_input_seen = true;  // set by every GLFW input or window callback (main thread only)
+int g_buttons_held = 0;    // mouse buttons down, as the callbacks saw them
 
 void on_drop(GLFWwindow*, int count, const char** paths) {
   g_input_seen = true;
@@ -1081,16 +1158,40 @@ void on_drop(GLFWwindow*, int count, const char** paths) {
 // Installed before ImGui's GLFW backend, which calls them from its own callbacks (1.86 chains to the
 // callbacks it finds), so the main loop knows whether anything happened while it slept.
 void watch_input(GLFWwindow* window) {
-  glfwSetMouseButtonCallback(window, [](GLFWwindow*, int, int, int) { g_input_seen = true; });
+  glfwSetMouseButtonCallback(window, [](GLFWwindow* w, int button, int action, int mods) {
+    g_input_seen = true;
+    if (!g_editor || button < 0 || button > 2) return;
+    double x = 0, y = 0;
+    glfwGetCursorPos(w, &x, &y);
+    Editor::MouseEvent e;
+    e.kind = action == GLFW_PRESS ? Editor::MouseEvent::Kind::Press : Editor::MouseEvent::Kind::Release;
+    e.button = button;
+    e.shift = mods & GLFW_MOD_SHIFT;
+    e.ctrl = mods & GLFW_MOD_CONTROL;
+    e.alt = mods & GLFW_MOD_ALT;
+    e.position = {float(x), float(y)};
+    g_buttons_held += action == GLFW_PRESS ? 1 : -1;
+    g_buttons_held = std::max(g_buttons_held, 0);
+    g_editor->queue_mouse_event(e);
+  });
   glfwSetScrollCallback(window, [](GLFWwindow*, double, double) { g_input_seen = true; });
   glfwSetKeyCallback(window, [](GLFWwindow*, int, int, int, int) { g_input_seen = true; });
   glfwSetCharCallback(window, [](GLFWwindow*, unsigned int) { g_input_seen = true; });
   glfwSetWindowFocusCallback(window, [](GLFWwindow*, int) { g_input_seen = true; });
   glfwSetCursorEnterCallback(window, [](GLFWwindow*, int) { g_input_seen = true; });
-  glfwSetCursorPosCallback(window, [](GLFWwindow*, double, double) { g_input_seen = true; });
+  glfwSetCursorPosCallback(window, [](GLFWwindow*, double x, double y) {
+    g_input_seen = true;
+    if (!g_editor || g_buttons_held == 0) return;  // moves matter only within a press
+    Editor::MouseEvent e;
+    e.position = {float(x), float(y)};
+    g_editor->queue_mouse_event(e);
+  });
   glfwSetFramebufferSizeCallback(window, [](GLFWwindow*, int, int) { g_input_seen = true; });
   glfwSetWindowRefreshCallback(window, [](GLFWwindow*) { g_input_seen = true; });
-  glfwSetWindowCloseCallback(window, [](GLFWwindow*) { g_input_seen = true; });  // the next frame quits
+  glfwSetWindowCloseCallback(window, [](GLFWwindow*) {
+    g_input_seen = true;
+    if (g_editor) g_editor->on_window_close();  // asks first when there are unsaved changes
+  });
   glfwSetWindowContentScaleCallback(window, [](GLFWwindow*, float, float) { g_input_seen = true; });
 }
 
@@ -1115,7 +1216,8 @@ void print_editor_usage() {
       "usage: cagewarp [SCENE.json | MESH [--cage CAGE] [--pose POSED]] [--script FILE] [--size WxH]\n"
       "  no arguments: the bundled default scene\n"
       "  --script FILE  run editor commands from FILE (see app/script.h) and exit\n"
-      "  --size WxH     window size in screen coordinates\n");
+      "  --size WxH     window size in screen coordinates\n"
+      "  --autosave S   autosave to the recovery folder after S seconds idle after a change (default 30, 0 = off)\n");
 }
 
 }  // namespace
@@ -1124,6 +1226,7 @@ int run_editor_main(int argc, char** argv) {
   std::string input, cage, pose, script;
   int width = 1600, height = 1000;
   bool size_given = false;
+  double autosave = AutosaveSchedule::kDefaultDelay;
   for (int i = 0; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* flag) -> std::string {
@@ -1133,6 +1236,13 @@ int run_editor_main(int argc, char** argv) {
     if (a == "--cage") cage = value("--cage");
     else if (a == "--pose") pose = value("--pose");
     else if (a == "--script") script = value("--script");
+    else if (a == "--autosave") {
+      const std::string s = value("--autosave");
+      char* end = nullptr;
+      autosave = std::strtod(s.c_str(), &end);
+      if (!end || *end != '\0' || end == s.c_str()) throw Error("--autosave", "expected seconds, got '" + s + "'");
+      AutosaveSchedule().set_delay(autosave, "--autosave");  // checks the range
+    }
     else if (a == "--size") {
       const std::string s = value("--size");
       if (std::sscanf(s.c_str(), "%dx%d", &width, &height) != 2 || width < 320 || height < 240 || width > 16384 ||
@@ -1208,6 +1318,7 @@ int run_editor_main(int argc, char** argv) {
     g_editor = &editor;
     glfwSetDropCallback(window.window(), on_drop);
     editor.open_document(std::move(scene));
+    editor.start_recovery(autosave);
     if (!commands.empty() || !script.empty()) {
       code = editor.run_script(commands, script);
     } else {
@@ -1219,6 +1330,7 @@ int run_editor_main(int argc, char** argv) {
         const bool busy = editor.animating();
         const bool typing = ImGui::GetIO().WantTextInput;
         window.wait_events(busy ? 1.0 / 60.0 : settle > 0 ? 1.0 / 30.0 : typing ? 0.5 : 1.0);
+        editor.document_tick();  // autosave while idle too
         const bool input = g_input_seen;
         g_input_seen = false;
         if (!(input || busy || settle > 0 || typing)) continue;

@@ -37,7 +37,7 @@ constexpr double kInv4Pi = 1.0 / (4 * kPi);
 // parallel_chunks over single indices: fn(i) for i in [0, n).
 template <class Fn>
 void parallel_for(Eigen::Index n, int threads, const std::function<bool(double)>& progress, Fn&& fn) {
-  parallel_chunks(n, threads, 64, progress, [&](Eigen::Index begin, Eigen::Index end) {
+  parallel_chunks(n, threads, 64, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     for (Eigen::Index i = begin; i < end; ++i) fn(i);
   });
 }
@@ -565,7 +565,7 @@ Eigen::MatrixXd green_coordinates_3d_impl(const Eigen::MatrixXd& P, const Eigen:
   std::atomic<int> outside{0};
   const Eigen::Index chunk = 32;
   parallel_chunks(P.rows(), kernel == GreenKernel::Reference ? 1 : threads, chunk, progress,
-                  [&](Eigen::Index begin, Eigen::Index end) {
+                  [&](Eigen::Index begin, Eigen::Index end, int) {
     // Rows of a chunk are computed into a row-major block, then written column by column (W is
     // column-major: writing rows directly touches one page per column per row).
     thread_local GreenScratch S;

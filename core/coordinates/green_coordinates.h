@@ -22,7 +22,7 @@ namespace cw {
 // Evaluated in double precision, SIMD over cage vertices / edges / faces (SSE2, or AVX2+FMA when
 // simd_avx2_enabled()), with polynomial atan2 and log within a few ulps of libm's.
 // threads: 0 = all hardware threads. progress: called from the calling thread with values in [0,1];
-// returning false throws cw::Error("cancelled").
+// returning false throws cw::Error("bind cancelled").
 Eigen::MatrixXd green_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
                                      int* outside_count = nullptr, bool extend_exterior = true, int threads = 0,
                                      const std::function<bool(double)>& progress = {});

@@ -343,7 +343,7 @@ Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd&
   // Rows are computed into a row-major block and written column by column: 64 rows make each column
   // write 512 contiguous bytes (W is column-major and wide: 9 nv + 6 nt columns).
   const Index chunk = 64;
-  parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end) {
+  parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end, int) {
     thread_local std::vector<double> block;
     block.resize(static_cast<size_t>(chunk * cols));
     for (Index r = begin; r < end; ++r) {

@@ -67,7 +67,7 @@ Eigen::Index somigliana_columns(Eigen::Index nv, Eigen::Index nt);
 // Returns #P x somigliana_columns(#C, #T). outside_count: points outside the cage.
 // Fast path: per-point edge integrals shared by the two faces of each edge, per-face constants
 // precomputed, threads (0 = all); progress in [0,1] from the calling thread, false cancels
-// (cw::Error("cancelled")).
+// (cw::Error("bind cancelled")).
 Eigen::MatrixXd somigliana_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV,
                                           const Eigen::MatrixXi& CT, int* outside_count = nullptr, int threads = 0,
                                           const std::function<bool(double)>& progress = {});
