@@ -15,6 +15,7 @@
 #include "core/coordinates/cage_binding.h"
 #include "core/coordinates/green_coordinates.h"
 #include "core/coordinates/somigliana_coordinates.h"
+#include "core/weights/weight_matrix.h"  // set_simd_baseline_only
 #include "tests/test_meshes.h"
 #include "tests/test_util.h"
 
@@ -201,17 +202,24 @@ TEST(Somigliana, FastPathMatchesReferenceInsideNearAndOutside) {
   pts.push_back(Eigen::Vector3d(-3, 4, 6));
   Eigen::MatrixXd P(static_cast<Eigen::Index>(pts.size()), 3);
   for (size_t i = 0; i < pts.size(); ++i) P.row(static_cast<Eigen::Index>(i)) = pts[i].transpose();
-  int out_fast = 0, out_ref = 0;
+  int out_fast = 0, out_ref = 0, out_sse = 0;
   const Eigen::MatrixXd F = somigliana_coordinates_3d(P, cage.V, T, &out_fast, 2);
   const Eigen::MatrixXd R = somigliana_coordinates_3d_reference(P, cage.V, T, &out_ref);
+  set_simd_baseline_only(true);  // the 2-lane SSE2 kernel, as on CPUs without AVX2
+  const Eigen::MatrixXd F_sse = somigliana_coordinates_3d(P, cage.V, T, &out_sse, 2);
+  set_simd_baseline_only(false);
   EXPECT_EQ(out_fast, out_ref);
+  EXPECT_EQ(out_sse, out_ref);
   // The far points and the outward points 1e-5 and 1e-4 diagonals out; closer ones are evaluated from
   // inside (the near-cage band) and count as inside.
   EXPECT_EQ(out_ref, 3 + 2 * 3);
   ASSERT_TRUE(F.allFinite());
-  for (Eigen::Index r = 0; r < P.rows(); ++r)
-    EXPECT_LT((F.row(r) - R.row(r)).cwiseAbs().maxCoeff(), 1e-9 * std::max(1.0, R.row(r).cwiseAbs().maxCoeff()))
-        << "point " << P.row(r);
+  ASSERT_TRUE(F_sse.allFinite());
+  for (Eigen::Index r = 0; r < P.rows(); ++r) {
+    const double scale = std::max(1.0, R.row(r).cwiseAbs().maxCoeff());
+    EXPECT_LT((F.row(r) - R.row(r)).cwiseAbs().maxCoeff(), 1e-9 * scale) << "point " << P.row(r);
+    EXPECT_LT((F_sse.row(r) - R.row(r)).cwiseAbs().maxCoeff(), 1e-9 * scale) << "SSE, point " << P.row(r);
+  }
   // Linear precision holds at all of them (the exterior extension is affine), for every nu.
   const CageBinding binding = bind_cage(P, cage, CoordMethod::Somigliana);
   for (double nu : kRatios) {

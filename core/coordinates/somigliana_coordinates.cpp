@@ -16,6 +16,9 @@
 #include "core/coordinates/green_coordinates.h"
 #include "core/geometry/closest_point.h"
 #include "core/geometry/mesh.h"  // bbox_diagonal
+#include "core/weights/huge_pages.h"
+#include "core/weights/simd_math.h"
+#include "core/weights/weight_matrix.h"  // simd_avx2_enabled
 
 namespace cw {
 
@@ -99,6 +102,55 @@ Face make_face(const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT, Index t) {
     if (h > best) best = h, f.far_vertex = static_cast<int>(i);
   }
   return f;
+}
+
+// One face's constants for the fast kernel (broadcast to all lanes).
+struct FastFace {
+  double p[3][3], n[3];
+  double m[3][3], e[3][3];
+  double MM[3][6], H[3][6], EE[3][6];  // per edge: m m^T, (m e^T + e m^T) / 2, e e^T
+  double P[6], NN[6];                  // I - n n^T, n n^T
+  double g[2][3], hat0[2], gm[2][3];   // corners 0, 1: hat gradient, hat(x) = hat0 + g . x, g . m_i
+  int edge[3], corner[3];
+  double sign[3];                      // +1: the face walks its unique edge first -> second
+};
+
+void sym_outer(const double a[3], const double b[3], double out[6]) {
+  out[0] = a[0] * b[0];
+  out[1] = a[1] * b[1];
+  out[2] = a[2] * b[2];
+  out[3] = 0.5 * (a[0] * b[1] + a[1] * b[0]);
+  out[4] = 0.5 * (a[0] * b[2] + a[2] * b[0]);
+  out[5] = 0.5 * (a[1] * b[2] + a[2] * b[1]);
+}
+
+// The fast kernel's constants of face f; edge[i] / sign[i]: its unique edge i and the walking direction.
+FastFace make_fast_face(const Face& f, const int edge[3], const int sign[3]) {
+  FastFace q{};
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 3; ++c) {
+      q.p[k][c] = f.p[k](c);
+      q.m[k][c] = f.m[k](c);
+      q.e[k][c] = f.e[k](c);
+    }
+  for (int c = 0; c < 3; ++c) q.n[c] = f.n(c);
+  for (int i = 0; i < 3; ++i) {
+    sym_outer(q.m[i], q.m[i], q.MM[i]);
+    sym_outer(q.m[i], q.e[i], q.H[i]);
+    sym_outer(q.e[i], q.e[i], q.EE[i]);
+    q.edge[i] = edge[i];
+    q.sign[i] = sign[i];
+    q.corner[i] = f.corner[i];
+  }
+  sym_outer(q.n, q.n, q.NN);
+  for (int c = 0; c < 6; ++c) q.P[c] = (c < 3 ? 1.0 : 0.0) - q.NN[c];
+  const Vector3d centroid = (f.p[0] + f.p[1] + f.p[2]) / 3;
+  for (int k = 0; k < 2; ++k) {
+    q.hat0[k] = 1.0 / 3 - f.g[k].dot(centroid);
+    for (int c = 0; c < 3; ++c) q.g[k][c] = f.g[k](c);
+    for (int i = 0; i < 3; ++i) q.gm[k][i] = f.g[k].dot(f.m[i]);
+  }
+  return q;
 }
 
 // What one face contributes for one point: per corner the solid-angle weight Omega_k = d int Gamma_k / r^3,
@@ -199,6 +251,7 @@ struct SomiglianaCage {
   std::vector<int> face_edge, face_edge_sign;  // 3 per face: unique edge, +1 if walked first -> second
   Eigen::MatrixXd edge_dir;                    // unit direction first -> second
   std::vector<double> edge_len;
+  std::vector<FastFace> fast;                  // the fast kernel's per-face constants
   double diag = 0;
   SomiglianaCage(const Eigen::MatrixXd& V, const Eigen::MatrixXi& T) : CV(V) {
     nv = V.rows();
@@ -223,6 +276,9 @@ struct SomiglianaCage {
       edge_len.push_back(d.norm());
       edge_dir.row(static_cast<Index>(e)) = d.normalized().transpose();
     }
+    for (Index t = 0; t < nt; ++t)
+      fast.push_back(make_fast_face(faces[static_cast<size_t>(t)], &face_edge[static_cast<size_t>(3 * t)],
+                                    &face_edge_sign[static_cast<size_t>(3 * t)]));
   }
 };
 
@@ -261,27 +317,6 @@ void write_row(const SomiglianaCage& G, const std::vector<FaceTerms>& terms, dou
   }
 }
 
-// Fast per-point kernel: each unique edge's integrals once, shared by its two faces.
-void somigliana_point_fast(const Vector3d& x, const SomiglianaCage& G, double* row) {
-  thread_local std::vector<EdgeIntegrals> edge;
-  thread_local std::vector<FaceTerms> terms;
-  edge.resize(G.edges.size());
-  terms.resize(static_cast<size_t>(G.nt));
-  for (size_t e = 0; e < G.edges.size(); ++e)
-    edge[e] = edge_integrals(x, G.CV.row(G.edges[e].first).transpose(),
-                             G.edge_dir.row(static_cast<Index>(e)).transpose(), G.edge_len[e]);
-  for (Index t = 0; t < G.nt; ++t) {
-    EdgeIntegrals E[3];
-    for (int k = 0; k < 3; ++k) {
-      const size_t slot = static_cast<size_t>(3 * t + k);
-      const EdgeIntegrals& ei = edge[static_cast<size_t>(G.face_edge[slot])];
-      E[k] = G.face_edge_sign[slot] > 0 ? ei : ei.reversed();
-    }
-    face_terms(x, G.faces[static_cast<size_t>(t)], E, terms[static_cast<size_t>(t)]);
-  }
-  write_row(G, terms, row);
-}
-
 // Reference per-point kernel: every face from its corners alone (frame, edges and integrals recomputed).
 void somigliana_point_reference(const Vector3d& x, const SomiglianaCage& G, double* row) {
   std::vector<FaceTerms> terms(static_cast<size_t>(G.nt));
@@ -292,6 +327,237 @@ void somigliana_point_reference(const Vector3d& x, const SomiglianaCage& G, doub
     face_terms(x, f, E, terms[static_cast<size_t>(t)]);
   }
   write_row(G, terms, row);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Fast kernel: the same closed forms in double precision, SIMD over points (2 lanes SSE2 or 4 lanes
+// AVX2+FMA; each lane one point, every face constant a broadcast), with the polynomial atan2 and log of
+// Green coordinates (core/weights/simd_math.h). Per group of points: distances to the cage vertices, the
+// edge integrals once per unique edge, then per face the terms of face_terms written out component by
+// component on 6-entry symmetric matrices (xx, yy, zz, xy, xz, yz), with the face's constant outer
+// products m m^T, (m e^T + e m^T) / 2 and e e^T precomputed; the third corner is the face total minus the
+// other two (hat functions sum to 1, their gradients to 0). Sums per cage vertex stay in lane registers'
+// scratch and are written to the rows once. No allocation per point.
+
+// Per-thread scratch, N lanes per entry: per cage vertex R, 1/R and the sums (phi, M: 6, w: 3); per unique
+// edge the five integrals.
+struct FastScratch {
+  std::vector<double> R, inv_R, acc, edge;
+  void resize(const SomiglianaCage& G, int lanes) {
+    const size_t nv = static_cast<size_t>(G.nv), ne = G.edges.size(), N = static_cast<size_t>(lanes);
+    R.resize(nv * N);
+    inv_R.resize(nv * N);
+    acc.resize(10 * nv * N);
+    edge.resize(5 * ne * N);
+  }
+};
+
+// A g for a symmetric A in 6-entry storage.
+template <class D>
+__attribute__((always_inline)) inline void sym_times(const D A[6], const double g[3], D out[3]) {
+  out[0] = A[0] * g[0] + A[3] * g[1] + A[4] * g[2];
+  out[1] = A[3] * g[0] + A[1] * g[1] + A[5] * g[2];
+  out[2] = A[4] * g[0] + A[5] * g[1] + A[2] * g[2];
+}
+// a b^T + b a^T for a lane vector a and a constant b.
+template <class D>
+__attribute__((always_inline)) inline void sym2(const D a[3], const double b[3], D out[6]) {
+  out[0] = 2.0 * a[0] * b[0];
+  out[1] = 2.0 * a[1] * b[1];
+  out[2] = 2.0 * a[2] * b[2];
+  out[3] = a[0] * b[1] + a[1] * b[0];
+  out[4] = a[0] * b[2] + a[2] * b[0];
+  out[5] = a[1] * b[2] + a[2] * b[1];
+}
+
+// N points (lanes of X, Y, Z); rows[l] receives lane l's row in the documented column layout.
+template <int N>
+__attribute__((always_inline)) inline void somigliana_points_simd(const double* X, const double* Y, const double* Z,
+                                                                  const SomiglianaCage& G, FastScratch& S,
+                                                                  double* const* rows) {
+  typedef typename simd::Lanes<N>::D D;
+  typedef typename simd::Lanes<N>::I I;
+  typedef typename simd::Lanes<N>::U U;
+  using simd::load;
+  using simd::store;
+  const D px = load<D>(X), py = load<D>(Y), pz = load<D>(Z);
+  const D zero = D{} + 0.0, one = D{} + 1.0;
+  const Index nv = G.nv, nt = G.nt;
+  const size_t ne = G.edges.size();
+  double* R = S.R.data();
+  double* iR = S.inv_R.data();
+  for (Index i = 0; i < nv; ++i) {
+    const D dx = G.CV(i, 0) - px, dy = G.CV(i, 1) - py, dz = G.CV(i, 2) - pz;
+    const D r = simd::sqrt_lanes(dx * dx + dy * dy + dz * dz);
+    store(R + i * N, r);
+    store(iR + i * N, 1.0 / r);
+  }
+  // Edge integrals (see edge_integrals), branch-free; lanes with x on the edge's line get L = J = 0 and
+  // K2 = ln |s+ / s-|.
+  double* E = S.edge.data();
+  for (size_t e = 0; e < ne; ++e) {
+    const int a = G.edges[e].first, b = G.edges[e].second;
+    const double ex = G.edge_dir(static_cast<Index>(e), 0), ey = G.edge_dir(static_cast<Index>(e), 1),
+                 ez = G.edge_dir(static_cast<Index>(e), 2), len = G.edge_len[e];
+    const D dax = G.CV(a, 0) - px, day = G.CV(a, 1) - py, daz = G.CV(a, 2) - pz;
+    const D sm = dax * ex + day * ey + daz * ez, sp = sm + len;
+    const D cx = day * ez - daz * ey, cy = daz * ex - dax * ez, cz = dax * ey - day * ex;
+    const D R0sq = cx * cx + cy * cy + cz * cz;
+    const D Rm = load<D>(R + a * N), Rp = load<D>(R + b * N);
+    const D iRm = load<D>(iR + a * N), iRp = load<D>(iR + b * N);
+    const I off = R0sq > kOnLineTol * len * len;
+    const I before = sp <= 0, across = (sm < 0) & ~before;
+    D num = before ? Rm - sm : Rp + sp;
+    D den = before ? Rp - sp : Rm + sm;
+    num = across ? num * (Rm - sm) : num;
+    den = across ? R0sq : den;
+    num = off ? num : simd::vabs<D, I>(sp);
+    den = off ? den : simd::vabs<D, I>(sm);
+    const I ok = (num > 0) & (den > 0);
+    const D lg = ok ? simd::vlog_ratio<D, I, U>(ok ? num : one, ok ? den : one) : zero;
+    const I same = sm * sp > 0;
+    const D split = same ? (sp * Rm + sm * Rp) * Rp * Rm : one;
+    const D diff = same ? (sp * sp - sm * sm) * R0sq / split : sp * iRp - sm * iRm;
+    const D L = off ? lg : zero;
+    store(E + (5 * e + 0) * N, L);
+    store(E + (5 * e + 1) * N, off ? diff / (off ? R0sq : one) : zero);  // J
+    store(E + (5 * e + 2) * N, iRm - iRp);                                // K1
+    store(E + (5 * e + 3) * N, off ? L - diff : lg);                      // K2
+    store(E + (5 * e + 4) * N, Rp - Rm);                                  // D
+  }
+  double* acc = S.acc.data();
+  std::fill(acc, acc + 10 * nv * N, 0.0);
+  const Index face_cols = nv + nt + 8 * nv;
+  for (Index t = 0; t < nt; ++t) {
+    const FastFace& f = G.fast[static_cast<size_t>(t)];
+    D dv[3][3];
+    for (int k = 0; k < 3; ++k) {
+      dv[k][0] = f.p[k][0] - px;
+      dv[k][1] = f.p[k][1] - py;
+      dv[k][2] = f.p[k][2] - pz;
+    }
+    const D R0 = load<D>(R + f.corner[0] * N), R1 = load<D>(R + f.corner[1] * N), R2 = load<D>(R + f.corner[2] * N);
+    const D d = dv[0][0] * f.n[0] + dv[0][1] * f.n[1] + dv[0][2] * f.n[2];
+    const D c12x = dv[1][1] * dv[2][2] - dv[1][2] * dv[2][1], c12y = dv[1][2] * dv[2][0] - dv[1][0] * dv[2][2],
+            c12z = dv[1][0] * dv[2][1] - dv[1][1] * dv[2][0];
+    const D triple = dv[0][0] * c12x + dv[0][1] * c12y + dv[0][2] * c12z;
+    const D d01 = dv[0][0] * dv[1][0] + dv[0][1] * dv[1][1] + dv[0][2] * dv[1][2];
+    const D d02 = dv[0][0] * dv[2][0] + dv[0][1] * dv[2][1] + dv[0][2] * dv[2][2];
+    const D d12 = dv[1][0] * dv[2][0] + dv[1][1] * dv[2][1] + dv[1][2] * dv[2][2];
+    const D omega = 2.0 * simd::vatan2<D, I>(triple, R0 * R1 * R2 + d01 * R2 + d02 * R1 + d12 * R0);
+    D Li[3], Ji[3], K1i[3], K2i[3], Di[3], ti[3];
+    for (int i = 0; i < 3; ++i) {
+      const double* Ei = E + 5 * static_cast<size_t>(f.edge[i]) * N;
+      Li[i] = load<D>(Ei);
+      Ji[i] = load<D>(Ei + N);
+      K1i[i] = f.sign[i] * load<D>(Ei + 2 * N);
+      K2i[i] = load<D>(Ei + 3 * N);
+      Di[i] = f.sign[i] * load<D>(Ei + 4 * N);
+      ti[i] = dv[i][0] * f.m[i][0] + dv[i][1] * f.m[i][1] + dv[i][2] * f.m[i][2];
+    }
+    const D tL[3] = {ti[0] * Li[0], ti[1] * Li[1], ti[2] * Li[2]};
+    const D tJ[3] = {ti[0] * Ji[0], ti[1] * Ji[1], ti[2] * Ji[2]};
+    D Iu[3], dGu[3];
+    const D d3 = d * (1.0 / 3);
+    for (int c = 0; c < 3; ++c) {
+      Iu[c] = -(f.m[0][c] * Li[0] + f.m[1][c] * Li[1] + f.m[2][c] * Li[2]);
+      dGu[c] = -d3 * (f.m[0][c] * Ji[0] + f.m[1][c] * Ji[1] + f.m[2][c] * Ji[2]);
+    }
+    const D I1 = tL[0] + tL[1] + tL[2] - d * omega;
+    const D d3F5 = (omega + d * (tJ[0] + tJ[1] + tJ[2])) * (1.0 / 3);
+    D Iuu[6], dGuu[6], Sm[6], E0[6], Euu[3][6];
+    const D dom = d * omega;
+    D sIn[6], sGn[6];
+    sym2<D>(Iu, f.n, sIn);
+    sym2<D>(dGu, f.n, sGn);
+    for (int c = 0; c < 6; ++c) {
+      Iuu[c] = f.P[c] * I1 - (tL[0] * f.MM[0][c] + Di[0] * f.H[0][c] + tL[1] * f.MM[1][c] + Di[1] * f.H[1][c] +
+                              tL[2] * f.MM[2][c] + Di[2] * f.H[2][c]);
+      dGuu[c] = (1.0 / 3) * (f.P[c] * omega) -
+                d3 * (tJ[0] * f.MM[0][c] + K1i[0] * f.H[0][c] + tJ[1] * f.MM[1][c] + K1i[1] * f.H[1][c] +
+                      tJ[2] * f.MM[2][c] + K1i[2] * f.H[2][c]);
+      Sm[c] = Iuu[c] + d * sIn[c] + dom * f.NN[c];
+      E0[c] = dGuu[c] + d * sGn[c] + d3F5 * f.NN[c];
+    }
+    for (int i = 0; i < 3; ++i) {
+      const D a = ti[i] * tJ[i], b = 2.0 * ti[i] * K1i[i];
+      for (int c = 0; c < 6; ++c) Euu[i][c] = a * f.MM[i][c] + b * f.H[i][c] + K2i[i] * f.EE[i][c];
+    }
+    D Msum[6], wsum[3], osum = zero;
+    for (int c = 0; c < 6; ++c) Msum[c] = zero;
+    for (int c = 0; c < 3; ++c) wsum[c] = zero;
+    for (int k = 0; k < 2; ++k) {
+      const double* g = f.g[k];
+      const D gamma = f.hat0[k] + g[0] * px + g[1] * py + g[2] * pz;
+      D sgI[6], Gg[3], Ig[3], sGgn[6];
+      sym2<D>(Iu, g, sgI);
+      sym_times<D>(dGuu, g, Gg);
+      sym_times<D>(Iuu, g, Ig);
+      sym2<D>(Gg, f.n, sGgn);
+      const D gdGu = d * d * (g[0] * dGu[0] + g[1] * dGu[1] + g[2] * dGu[2]);
+      double* Mk = acc + (10 * static_cast<size_t>(f.corner[k]) + 1) * N;
+      for (int c = 0; c < 6; ++c) {
+        const D SumE = f.gm[k][0] * Euu[0][c] + f.gm[k][1] * Euu[1][c] + f.gm[k][2] * Euu[2][c];
+        const D M = gamma * E0[c] - d3 * (SumE - sgI[c]) + d * sGgn[c] + gdGu * f.NN[c];
+        Msum[c] += M;
+        store(Mk + c * N, load<D>(Mk + c * N) + M);
+      }
+      const D ux = gamma * Iu[0] + Ig[0], uy = gamma * Iu[1] + Ig[1], uz = gamma * Iu[2] + Ig[2];
+      const D w[3] = {f.n[1] * uz - f.n[2] * uy, f.n[2] * ux - f.n[0] * uz, f.n[0] * uy - f.n[1] * ux};
+      double* wk = acc + (10 * static_cast<size_t>(f.corner[k]) + 7) * N;
+      for (int c = 0; c < 3; ++c) {
+        wsum[c] += w[c];
+        store(wk + c * N, load<D>(wk + c * N) + w[c]);
+      }
+      const D om = gamma * omega + d * (g[0] * Iu[0] + g[1] * Iu[1] + g[2] * Iu[2]);
+      osum += om;
+      double* ok = acc + 10 * static_cast<size_t>(f.corner[k]) * N;
+      store(ok, load<D>(ok) + om);
+    }
+    // Corner 2: the face totals (E0, n x Iu, Omega) minus corners 0 and 1.
+    double* a2 = acc + 10 * static_cast<size_t>(f.corner[2]) * N;
+    store(a2, load<D>(a2) + (omega - osum));
+    for (int c = 0; c < 6; ++c) store(a2 + (1 + c) * N, load<D>(a2 + (1 + c) * N) + (E0[c] - Msum[c]));
+    const D nI[3] = {f.n[1] * Iu[2] - f.n[2] * Iu[1], f.n[2] * Iu[0] - f.n[0] * Iu[2], f.n[0] * Iu[1] - f.n[1] * Iu[0]};
+    for (int c = 0; c < 3; ++c) store(a2 + (7 + c) * N, load<D>(a2 + (7 + c) * N) + (nI[c] - wsum[c]));
+    // The face's own columns: psi and the traceless part of S.
+    const D psi = kInv4Pi * I1, third = (Sm[0] + Sm[1] + Sm[2]) * (1.0 / 3);
+    const D out[5] = {Sm[0] - third, Sm[1] - third, Sm[3], Sm[4], Sm[5]};
+    for (int l = 0; l < N; ++l) {
+      double* row = rows[l];
+      row[nv + t] = psi[l];
+      double* s = row + face_cols + 5 * t;
+      for (int q = 0; q < 5; ++q) s[q] = out[q][l];
+    }
+  }
+  // The per-vertex sums into the rows.
+  for (Index i = 0; i < nv; ++i) {
+    const double* a = acc + 10 * static_cast<size_t>(i) * N;
+    for (int l = 0; l < N; ++l) {
+      double* row = rows[l];
+      const double* M = a + N + l;  // M component c at M[c * N]
+      const double third = (M[0] + M[N] + M[2 * N]) / 3;
+      double* m = row + nv + nt + 5 * i;
+      m[0] = M[0] - third;
+      m[1] = M[N] - third;
+      m[2] = M[3 * N];
+      m[3] = M[4 * N];
+      m[4] = M[5 * N];
+      row[i] = kInv4Pi * a[l];
+      double* w = row + nv + nt + 5 * nv + 3 * i;
+      for (int c = 0; c < 3; ++c) w[c] = a[(7 + c) * N + l];
+    }
+  }
+}
+
+void somigliana_points_sse(const double* X, const double* Y, const double* Z, const SomiglianaCage& G,
+                           FastScratch& S, double* const* rows) {
+  somigliana_points_simd<2>(X, Y, Z, G, S, rows);
+}
+__attribute__((target("avx2,fma"))) void somigliana_points_avx2(const double* X, const double* Y, const double* Z,
+                                                               const SomiglianaCage& G, FastScratch& S,
+                                                               double* const* rows) {
+  somigliana_points_simd<4>(X, Y, Z, G, S, rows);
 }
 
 // The nearest face to x (Euclidean, through closest points); with its squared distance. Faces whose
@@ -337,42 +603,76 @@ Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd&
     if (!(G.faces[static_cast<size_t>(t)].area > 1e-14 * G.diag * G.diag))
       throw Error("somig: cage triangle " + std::to_string(t + 1) + " has zero area");
   const Index cols = G.cols, nv = G.nv;
-  auto point = kernel == Kernel::Reference ? somigliana_point_reference : somigliana_point_fast;
+  const bool avx2 = simd_avx2_enabled();
+  const int lanes = avx2 ? 4 : 2;
+  auto points = avx2 ? somigliana_points_avx2 : somigliana_points_sse;
+  // Uninitialised, first touched by the workers, on huge pages where possible: W is 7 times as wide as
+  // Green coordinates', and in 4 KiB pages its page faults cost more than the kernel.
   Eigen::MatrixXd W(P.rows(), cols);
+  advise_huge_pages(W.data(), static_cast<size_t>(W.size()) * sizeof(double));
   std::atomic<int> outside{0};
   // Rows are computed into a row-major block and written column by column: 64 rows make each column
   // write 512 contiguous bytes (W is column-major and wide: 9 nv + 6 nt columns).
-  const Index chunk = 64;
+  constexpr Index chunk = 64;
   parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end, int) {
-    thread_local std::vector<double> block;
+    thread_local std::vector<double> block, spare;
+    thread_local FastScratch scratch;
     block.resize(static_cast<size_t>(chunk * cols));
-    for (Index r = begin; r < end; ++r) {
-      double* row = &block[static_cast<size_t>((r - begin) * cols)];
-      const Vector3d x = P.row(r).transpose();
-      // Only faces whose plane passes within the band can be near (most points skip every query).
+    const Index count = end - begin;
+    // Where each point is evaluated: only faces whose plane passes within the band can be near (most
+    // points skip every closest-point query); near points move inside.
+    Vector3d at[chunk];
+    Index nearest[chunk];
+    bool near[chunk];
+    for (Index r = 0; r < count; ++r) {
+      const Vector3d x = P.row(begin + r).transpose();
       double near_d2 = 0;
-      Index nearest = nearest_face(x, G, &near_d2, kNear * G.diag);
-      const bool near = near_d2 <= kNear * G.diag * kNear * G.diag;
-      const Vector3d at = near ? moved_inside(x, G, nearest) : x;
-      point(at, G, row);
+      nearest[r] = nearest_face(x, G, &near_d2, kNear * G.diag);
+      near[r] = near_d2 <= kNear * G.diag * kNear * G.diag;
+      at[r] = near[r] ? moved_inside(x, G, nearest[r]) : x;
+    }
+    if (kernel == Kernel::Reference) {
+      for (Index r = 0; r < count; ++r) somigliana_point_reference(at[r], G, &block[static_cast<size_t>(r * cols)]);
+    } else {
+      scratch.resize(G, lanes);
+      spare.resize(static_cast<size_t>(cols));
+      // Groups of `lanes` points; a last short group repeats its last point into a spare row.
+      for (Index r0 = 0; r0 < count; r0 += lanes) {
+        double X[4], Y[4], Z[4];
+        double* rows[4];
+        for (int l = 0; l < lanes; ++l) {
+          const Index r = std::min(r0 + l, count - 1);
+          X[l] = at[r].x();
+          Y[l] = at[r].y();
+          Z[l] = at[r].z();
+          rows[l] = r0 + l < count ? &block[static_cast<size_t>((r0 + l) * cols)] : spare.data();
+        }
+        points(X, Y, Z, G, scratch, rows);
+      }
+    }
+    for (Index r = 0; r < count; ++r) {
+      double* row = &block[static_cast<size_t>(r * cols)];
+      const Vector3d x = P.row(begin + r).transpose();
       double winding = 0;
       for (Index i = 0; i < nv; ++i) winding += row[i];
+      Index face = nearest[r];
       if (winding < 0.5) {
         ++outside;
-        if (!near) nearest = nearest_face(x, G, &near_d2);
-        add_tetrahedron_barycentric(at, G.faces[static_cast<size_t>(nearest)], CV, 1.0, row);
+        double d2 = 0;
+        if (!near[r]) face = nearest_face(x, G, &d2);
+        add_tetrahedron_barycentric(at[r], G.faces[static_cast<size_t>(face)], CV, 1.0, row);
       }
-      const Face& f = G.faces[static_cast<size_t>(nearest)];
-      if (near) {
+      if (near[r]) {
+        const Face& f = G.faces[static_cast<size_t>(face)];
         add_tetrahedron_barycentric(x, f, CV, 1.0, row);
-        add_tetrahedron_barycentric(at, f, CV, -1.0, row);
+        add_tetrahedron_barycentric(at[r], f, CV, -1.0, row);
       }
     }
     // W is column-major: write the block column by column.
     for (Index c = 0; c < cols; ++c) {
       double* dst = &W(begin, c);
       const double* src = &block[static_cast<size_t>(c)];
-      for (Index r = 0; r < end - begin; ++r) dst[r] = src[r * cols];
+      for (Index r = 0; r < count; ++r) dst[r] = src[r * cols];
     }
   });
   if (outside_count) *outside_count = outside.load();
