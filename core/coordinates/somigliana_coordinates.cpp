@@ -231,15 +231,16 @@ void face_terms(const Vector3d& x, const Face& f, const EdgeIntegrals E[3], Face
 }
 
 // row += sign * (barycentric coordinates of x in the tetrahedron of face f and its farthest cage vertex),
-// on the phi columns: an affine combination of cage vertices equal to x.
+// on the phi columns: an affine combination of cage vertices equal to x. Entry c of the row is
+// row[c * stride] (a row of column-major W: stride = its row count).
 void add_tetrahedron_barycentric(const Vector3d& x, const Face& f, const Eigen::MatrixXd& CV, double sign,
-                                 double* row) {
+                                 double* row, Index stride) {
   const Vector3d q = CV.row(f.far_vertex).transpose();
   Matrix3d A;
   A << f.p[0] - q, f.p[1] - q, f.p[2] - q;
   const Vector3d l = A.partialPivLu().solve(x - q);
-  for (int k = 0; k < 3; ++k) row[f.corner[k]] += sign * l(k);
-  row[f.far_vertex] += sign * (1 - l.sum());
+  for (int k = 0; k < 3; ++k) row[f.corner[k] * stride] += sign * l(k);
+  row[f.far_vertex * stride] += sign * (1 - l.sum());
 }
 
 // Everything about the cage that does not depend on the point.
@@ -370,11 +371,12 @@ __attribute__((always_inline)) inline void sym2(const D a[3], const double b[3],
   out[5] = a[1] * b[2] + a[2] * b[1];
 }
 
-// N points (lanes of X, Y, Z); rows[l] receives lane l's row in the documented column layout.
+// N points (lanes of X, Y, Z): column c of their rows (documented layout) is written to the N doubles at
+// out + c * ld (column-major W at the group's first row: ld = W's row count); winding[l] = sum of phi.
 template <int N>
 __attribute__((always_inline)) inline void somigliana_points_simd(const double* X, const double* Y, const double* Z,
                                                                   const SomiglianaCage& G, FastScratch& S,
-                                                                  double* const* rows) {
+                                                                  double* out, Index ld, double* winding) {
   typedef typename simd::Lanes<N>::D D;
   typedef typename simd::Lanes<N>::I I;
   typedef typename simd::Lanes<N>::U U;
@@ -428,6 +430,7 @@ __attribute__((always_inline)) inline void somigliana_points_simd(const double* 
   double* acc = S.acc.data();
   std::fill(acc, acc + 10 * nv * N, 0.0);
   const Index face_cols = nv + nt + 8 * nv;
+  D omega_total = zero;
   for (Index t = 0; t < nt; ++t) {
     const FastFace& f = G.fast[static_cast<size_t>(t)];
     D dv[3][3];
@@ -445,6 +448,7 @@ __attribute__((always_inline)) inline void somigliana_points_simd(const double* 
     const D d02 = dv[0][0] * dv[2][0] + dv[0][1] * dv[2][1] + dv[0][2] * dv[2][2];
     const D d12 = dv[1][0] * dv[2][0] + dv[1][1] * dv[2][1] + dv[1][2] * dv[2][2];
     const D omega = 2.0 * simd::vatan2<D, I>(triple, R0 * R1 * R2 + d01 * R2 + d02 * R1 + d12 * R0);
+    omega_total += omega;
     D Li[3], Ji[3], K1i[3], K2i[3], Di[3], ti[3];
     for (int i = 0; i < 3; ++i) {
       const double* Ei = E + 5 * static_cast<size_t>(f.edge[i]) * N;
@@ -522,42 +526,32 @@ __attribute__((always_inline)) inline void somigliana_points_simd(const double* 
     for (int c = 0; c < 3; ++c) store(a2 + (7 + c) * N, load<D>(a2 + (7 + c) * N) + (nI[c] - wsum[c]));
     // The face's own columns: psi and the traceless part of S.
     const D psi = kInv4Pi * I1, third = (Sm[0] + Sm[1] + Sm[2]) * (1.0 / 3);
-    const D out[5] = {Sm[0] - third, Sm[1] - third, Sm[3], Sm[4], Sm[5]};
-    for (int l = 0; l < N; ++l) {
-      double* row = rows[l];
-      row[nv + t] = psi[l];
-      double* s = row + face_cols + 5 * t;
-      for (int q = 0; q < 5; ++q) s[q] = out[q][l];
-    }
+    const D St[5] = {Sm[0] - third, Sm[1] - third, Sm[3], Sm[4], Sm[5]};
+    store(out + (nv + t) * ld, psi);
+    for (int q = 0; q < 5; ++q) store(out + (face_cols + 5 * t + q) * ld, St[q]);
   }
   // The per-vertex sums into the rows.
   for (Index i = 0; i < nv; ++i) {
     const double* a = acc + 10 * static_cast<size_t>(i) * N;
-    for (int l = 0; l < N; ++l) {
-      double* row = rows[l];
-      const double* M = a + N + l;  // M component c at M[c * N]
-      const double third = (M[0] + M[N] + M[2 * N]) / 3;
-      double* m = row + nv + nt + 5 * i;
-      m[0] = M[0] - third;
-      m[1] = M[N] - third;
-      m[2] = M[3 * N];
-      m[3] = M[4 * N];
-      m[4] = M[5 * N];
-      row[i] = kInv4Pi * a[l];
-      double* w = row + nv + nt + 5 * nv + 3 * i;
-      for (int c = 0; c < 3; ++c) w[c] = a[(7 + c) * N + l];
-    }
+    store(out + i * ld, kInv4Pi * load<D>(a));
+    D M[6];
+    for (int c = 0; c < 6; ++c) M[c] = load<D>(a + (1 + c) * N);
+    const D third = (M[0] + M[1] + M[2]) * (1.0 / 3);
+    const D Mt[5] = {M[0] - third, M[1] - third, M[3], M[4], M[5]};
+    for (int q = 0; q < 5; ++q) store(out + (nv + nt + 5 * i + q) * ld, Mt[q]);
+    for (int c = 0; c < 3; ++c) store(out + (nv + nt + 5 * nv + 3 * i + c) * ld, load<D>(a + (7 + c) * N));
   }
+  store(winding, kInv4Pi * omega_total);
 }
 
 void somigliana_points_sse(const double* X, const double* Y, const double* Z, const SomiglianaCage& G,
-                           FastScratch& S, double* const* rows) {
-  somigliana_points_simd<2>(X, Y, Z, G, S, rows);
+                           FastScratch& S, double* out, Index ld, double* winding) {
+  somigliana_points_simd<2>(X, Y, Z, G, S, out, ld, winding);
 }
 __attribute__((target("avx2,fma"))) void somigliana_points_avx2(const double* X, const double* Y, const double* Z,
                                                                const SomiglianaCage& G, FastScratch& S,
-                                                               double* const* rows) {
-  somigliana_points_simd<4>(X, Y, Z, G, S, rows);
+                                                               double* out, Index ld, double* winding) {
+  somigliana_points_simd<4>(X, Y, Z, G, S, out, ld, winding);
 }
 
 // The nearest face to x (Euclidean, through closest points); with its squared distance. Faces whose
@@ -610,20 +604,19 @@ Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd&
   // Green coordinates', and in 4 KiB pages its page faults cost more than the kernel.
   Eigen::MatrixXd W(P.rows(), cols);
   advise_huge_pages(W.data(), static_cast<size_t>(W.size()) * sizeof(double));
+  const Index ld = W.rows();
   std::atomic<int> outside{0};
-  // Rows are computed into a row-major block and written column by column: 64 rows make each column
-  // write 512 contiguous bytes (W is column-major and wide: 9 nv + 6 nt columns).
   constexpr Index chunk = 64;
   parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end, int) {
-    thread_local std::vector<double> block, spare;
+    thread_local std::vector<double> spare;
     thread_local FastScratch scratch;
-    block.resize(static_cast<size_t>(chunk * cols));
     const Index count = end - begin;
     // Where each point is evaluated: only faces whose plane passes within the band can be near (most
     // points skip every closest-point query); near points move inside.
     Vector3d at[chunk];
     Index nearest[chunk];
     bool near[chunk];
+    double winding[chunk];
     for (Index r = 0; r < count; ++r) {
       const Vector3d x = P.row(begin + r).transpose();
       double near_d2 = 0;
@@ -632,47 +625,54 @@ Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd&
       at[r] = near[r] ? moved_inside(x, G, nearest[r]) : x;
     }
     if (kernel == Kernel::Reference) {
-      for (Index r = 0; r < count; ++r) somigliana_point_reference(at[r], G, &block[static_cast<size_t>(r * cols)]);
-    } else {
-      scratch.resize(G, lanes);
       spare.resize(static_cast<size_t>(cols));
-      // Groups of `lanes` points; a last short group repeats its last point into a spare row.
+      for (Index r = 0; r < count; ++r) {
+        somigliana_point_reference(at[r], G, spare.data());
+        winding[r] = 0;
+        for (Index i = 0; i < nv; ++i) winding[r] += spare[static_cast<size_t>(i)];
+        for (Index c = 0; c < cols; ++c) W(begin + r, c) = spare[static_cast<size_t>(c)];
+      }
+    } else {
+      // Groups of `lanes` rows, written as lane vectors straight into W's columns; a last short group
+      // goes through a spare lanes x cols block.
+      scratch.resize(G, lanes);
       for (Index r0 = 0; r0 < count; r0 += lanes) {
         double X[4], Y[4], Z[4];
-        double* rows[4];
         for (int l = 0; l < lanes; ++l) {
           const Index r = std::min(r0 + l, count - 1);
           X[l] = at[r].x();
           Y[l] = at[r].y();
           Z[l] = at[r].z();
-          rows[l] = r0 + l < count ? &block[static_cast<size_t>((r0 + l) * cols)] : spare.data();
         }
-        points(X, Y, Z, G, scratch, rows);
+        const Index valid = std::min<Index>(lanes, count - r0);
+        if (valid == lanes) {
+          points(X, Y, Z, G, scratch, &W(begin + r0, 0), ld, winding + r0);
+        } else {
+          double lane_winding[4];
+          spare.resize(static_cast<size_t>(cols * lanes));
+          points(X, Y, Z, G, scratch, spare.data(), lanes, lane_winding);
+          for (Index l = 0; l < valid; ++l) {
+            winding[r0 + l] = lane_winding[l];
+            for (Index c = 0; c < cols; ++c) W(begin + r0 + l, c) = spare[static_cast<size_t>(c * lanes + l)];
+          }
+        }
       }
     }
     for (Index r = 0; r < count; ++r) {
-      double* row = &block[static_cast<size_t>(r * cols)];
+      double* row = &W(begin + r, 0);
       const Vector3d x = P.row(begin + r).transpose();
-      double winding = 0;
-      for (Index i = 0; i < nv; ++i) winding += row[i];
       Index face = nearest[r];
-      if (winding < 0.5) {
+      if (winding[r] < 0.5) {
         ++outside;
         double d2 = 0;
         if (!near[r]) face = nearest_face(x, G, &d2);
-        add_tetrahedron_barycentric(at[r], G.faces[static_cast<size_t>(face)], CV, 1.0, row);
+        add_tetrahedron_barycentric(at[r], G.faces[static_cast<size_t>(face)], CV, 1.0, row, ld);
       }
       if (near[r]) {
         const Face& f = G.faces[static_cast<size_t>(face)];
-        add_tetrahedron_barycentric(x, f, CV, 1.0, row);
-        add_tetrahedron_barycentric(at[r], f, CV, -1.0, row);
+        add_tetrahedron_barycentric(x, f, CV, 1.0, row, ld);
+        add_tetrahedron_barycentric(at[r], f, CV, -1.0, row, ld);
       }
-    }
-    // W is column-major: write the block column by column.
-    for (Index c = 0; c < cols; ++c) {
-      double* dst = &W(begin, c);
-      const double* src = &block[static_cast<size_t>(c)];
-      for (Index r = 0; r < count; ++r) dst[r] = src[r * cols];
     }
   });
   if (outside_count) *outside_count = outside.load();
