@@ -220,8 +220,11 @@ TEST(Somigliana, FastPathMatchesReferenceInsideNearAndOutside) {
     EXPECT_LT((F.row(r) - R.row(r)).cwiseAbs().maxCoeff(), 1e-9 * scale) << "point " << P.row(r);
     EXPECT_LT((F_sse.row(r) - R.row(r)).cwiseAbs().maxCoeff(), 1e-9 * scale) << "SSE, point " << P.row(r);
   }
-  // Linear precision holds at all of them (the exterior extension is affine), for every nu.
+  // bind_cage's WeightMatrix (built block by block with its float copy) holds the same numbers.
   const CageBinding binding = bind_cage(P, cage, CoordMethod::Somigliana);
+  EXPECT_EQ(binding.W.dense(), F);
+  EXPECT_EQ(binding.outside_count, out_fast);
+  // Linear precision holds at all of them (the exterior extension is affine), for every nu.
   for (double nu : kRatios) {
     const Eigen::MatrixXd D =
         WeightMatrix::from_dense(F).apply_exact(somigliana_controls_3d(cage.V, T, cage.V, nu));

@@ -205,9 +205,8 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
       check_poisson_ratio(options.poisson_ratio);
       check_triangle_areas(cage, binding.cage_triangles);
       binding.poisson_ratio = options.poisson_ratio;
-      binding.W = WeightMatrix::from_dense(somigliana_coordinates_3d(V, cage.V, binding.cage_triangles,
-                                                                     &binding.outside_count, options.threads,
-                                                                     progress));
+      binding.W = somigliana_weights_3d(V, cage.V, binding.cage_triangles, &binding.outside_count, options.threads,
+                                        progress);
       return binding;
     case CoordMethod::Barycentric:
     case CoordMethod::MeanValue2D:

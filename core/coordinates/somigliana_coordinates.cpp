@@ -7,8 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <exception>
 #include <map>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/base/error.h"
@@ -587,94 +590,114 @@ Vector3d moved_inside(const Vector3d& x, const SomiglianaCage& G, Index nearest)
 
 enum class Kernel { Reference, Fast };
 
-Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
-                                int* outside_count, int threads, const std::function<bool(double)>& progress,
-                                Kernel kernel) {
-  if (P.cols() != 3 || CV.cols() != 3 || CT.cols() != 3) throw Error("somig: points, cage vertices and triangles need 3 columns");
-  if (CT.rows() < 4) throw Error("somig: the cage must be a closed triangle surface (fewer than 4 triangles)");
-  const SomiglianaCage G(CV, CT);
-  for (Index t = 0; t < G.nt; ++t)
-    if (!(G.faces[static_cast<size_t>(t)].area > 1e-14 * G.diag * G.diag))
-      throw Error("somig: cage triangle " + std::to_string(t + 1) + " has zero area");
-  const Index cols = G.cols, nv = G.nv;
+// The checked cage and the kernel to run on it.
+struct SomiglianaBinder {
+  SomiglianaCage G;
+  Kernel kernel;
+  SomiglianaBinder(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT, Kernel k)
+      : G(checked(P, CV, CT), CT), kernel(k) {
+    for (Index t = 0; t < G.nt; ++t)
+      if (!(G.faces[static_cast<size_t>(t)].area > 1e-14 * G.diag * G.diag))
+        throw Error("somig: cage triangle " + std::to_string(t + 1) + " has zero area");
+  }
+  static const Eigen::MatrixXd& checked(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT) {
+    if (P.cols() != 3 || CV.cols() != 3 || CT.cols() != 3)
+      throw Error("somig: points, cage vertices and triangles need 3 columns");
+    if (CT.rows() < 4) throw Error("somig: the cage must be a closed triangle surface (fewer than 4 triangles)");
+    return CV;
+  }
+  // Rows [begin, end) (at most kRowChunk) of W into column-major storage W (entry (r, c) at W[r + c * ld]);
+  // returns how many of the points lie outside the cage.
+  static constexpr Index kRowChunk = 64;
+  int rows(const Eigen::MatrixXd& P, Index begin, Index end, double* W, Index ld) const;
+};
+
+int SomiglianaBinder::rows(const Eigen::MatrixXd& P, Index begin, Index end, double* W, Index ld) const {
+  const Index cols = G.cols, nv = G.nv, count = end - begin;
   const bool avx2 = simd_avx2_enabled();
   const int lanes = avx2 ? 4 : 2;
   auto points = avx2 ? somigliana_points_avx2 : somigliana_points_sse;
+  thread_local std::vector<double> spare;
+  thread_local FastScratch scratch;
+  double* const first = W + begin;  // entry (begin + r, c) at first[r + c * ld]
+  // Where each point is evaluated: only faces whose plane passes within the band can be near (most
+  // points skip every closest-point query); near points move inside.
+  Vector3d at[kRowChunk];
+  Index nearest[kRowChunk];
+  bool near[kRowChunk];
+  double winding[kRowChunk];
+  for (Index r = 0; r < count; ++r) {
+    const Vector3d x = P.row(begin + r).transpose();
+    double near_d2 = 0;
+    nearest[r] = nearest_face(x, G, &near_d2, kNear * G.diag);
+    near[r] = near_d2 <= kNear * G.diag * kNear * G.diag;
+    at[r] = near[r] ? moved_inside(x, G, nearest[r]) : x;
+  }
+  if (kernel == Kernel::Reference) {
+    spare.resize(static_cast<size_t>(cols));
+    for (Index r = 0; r < count; ++r) {
+      somigliana_point_reference(at[r], G, spare.data());
+      winding[r] = 0;
+      for (Index i = 0; i < nv; ++i) winding[r] += spare[static_cast<size_t>(i)];
+      for (Index c = 0; c < cols; ++c) first[r + c * ld] = spare[static_cast<size_t>(c)];
+    }
+  } else {
+    // Groups of `lanes` rows, written as lane vectors straight into W's columns; a last short group
+    // goes through a spare lanes x cols block.
+    scratch.resize(G, lanes);
+    for (Index r0 = 0; r0 < count; r0 += lanes) {
+      double X[4], Y[4], Z[4];
+      for (int l = 0; l < lanes; ++l) {
+        const Index r = std::min(r0 + l, count - 1);
+        X[l] = at[r].x();
+        Y[l] = at[r].y();
+        Z[l] = at[r].z();
+      }
+      const Index valid = std::min<Index>(lanes, count - r0);
+      if (valid == lanes) {
+        points(X, Y, Z, G, scratch, first + r0, ld, winding + r0);
+      } else {
+        double lane_winding[4];
+        spare.resize(static_cast<size_t>(cols * lanes));
+        points(X, Y, Z, G, scratch, spare.data(), lanes, lane_winding);
+        for (Index l = 0; l < valid; ++l) {
+          winding[r0 + l] = lane_winding[l];
+          for (Index c = 0; c < cols; ++c) first[r0 + l + c * ld] = spare[static_cast<size_t>(c * lanes + l)];
+        }
+      }
+    }
+  }
+  int outside = 0;
+  for (Index r = 0; r < count; ++r) {
+    double* row = first + r;
+    const Vector3d x = P.row(begin + r).transpose();
+    Index face = nearest[r];
+    if (winding[r] < 0.5) {
+      ++outside;
+      double d2 = 0;
+      if (!near[r]) face = nearest_face(x, G, &d2);
+      add_tetrahedron_barycentric(at[r], G.faces[static_cast<size_t>(face)], G.CV, 1.0, row, ld);
+    }
+    if (near[r]) {
+      const Face& f = G.faces[static_cast<size_t>(face)];
+      add_tetrahedron_barycentric(x, f, G.CV, 1.0, row, ld);
+      add_tetrahedron_barycentric(at[r], f, G.CV, -1.0, row, ld);
+    }
+  }
+  return outside;
+}
+
+Eigen::MatrixXd somigliana_impl(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
+                                int* outside_count, int threads, const std::function<bool(double)>& progress,
+                                Kernel kernel) {
+  const SomiglianaBinder binder(P, CV, CT, kernel);
   // Uninitialised, first touched by the workers, on huge pages where possible: W is 7 times as wide as
   // Green coordinates', and in 4 KiB pages its page faults cost more than the kernel.
-  Eigen::MatrixXd W(P.rows(), cols);
+  Eigen::MatrixXd W(P.rows(), binder.G.cols);
   advise_huge_pages(W.data(), static_cast<size_t>(W.size()) * sizeof(double));
-  const Index ld = W.rows();
   std::atomic<int> outside{0};
-  constexpr Index chunk = 64;
-  parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, chunk, progress, [&](Index begin, Index end, int) {
-    thread_local std::vector<double> spare;
-    thread_local FastScratch scratch;
-    const Index count = end - begin;
-    // Where each point is evaluated: only faces whose plane passes within the band can be near (most
-    // points skip every closest-point query); near points move inside.
-    Vector3d at[chunk];
-    Index nearest[chunk];
-    bool near[chunk];
-    double winding[chunk];
-    for (Index r = 0; r < count; ++r) {
-      const Vector3d x = P.row(begin + r).transpose();
-      double near_d2 = 0;
-      nearest[r] = nearest_face(x, G, &near_d2, kNear * G.diag);
-      near[r] = near_d2 <= kNear * G.diag * kNear * G.diag;
-      at[r] = near[r] ? moved_inside(x, G, nearest[r]) : x;
-    }
-    if (kernel == Kernel::Reference) {
-      spare.resize(static_cast<size_t>(cols));
-      for (Index r = 0; r < count; ++r) {
-        somigliana_point_reference(at[r], G, spare.data());
-        winding[r] = 0;
-        for (Index i = 0; i < nv; ++i) winding[r] += spare[static_cast<size_t>(i)];
-        for (Index c = 0; c < cols; ++c) W(begin + r, c) = spare[static_cast<size_t>(c)];
-      }
-    } else {
-      // Groups of `lanes` rows, written as lane vectors straight into W's columns; a last short group
-      // goes through a spare lanes x cols block.
-      scratch.resize(G, lanes);
-      for (Index r0 = 0; r0 < count; r0 += lanes) {
-        double X[4], Y[4], Z[4];
-        for (int l = 0; l < lanes; ++l) {
-          const Index r = std::min(r0 + l, count - 1);
-          X[l] = at[r].x();
-          Y[l] = at[r].y();
-          Z[l] = at[r].z();
-        }
-        const Index valid = std::min<Index>(lanes, count - r0);
-        if (valid == lanes) {
-          points(X, Y, Z, G, scratch, &W(begin + r0, 0), ld, winding + r0);
-        } else {
-          double lane_winding[4];
-          spare.resize(static_cast<size_t>(cols * lanes));
-          points(X, Y, Z, G, scratch, spare.data(), lanes, lane_winding);
-          for (Index l = 0; l < valid; ++l) {
-            winding[r0 + l] = lane_winding[l];
-            for (Index c = 0; c < cols; ++c) W(begin + r0 + l, c) = spare[static_cast<size_t>(c * lanes + l)];
-          }
-        }
-      }
-    }
-    for (Index r = 0; r < count; ++r) {
-      double* row = &W(begin + r, 0);
-      const Vector3d x = P.row(begin + r).transpose();
-      Index face = nearest[r];
-      if (winding[r] < 0.5) {
-        ++outside;
-        double d2 = 0;
-        if (!near[r]) face = nearest_face(x, G, &d2);
-        add_tetrahedron_barycentric(at[r], G.faces[static_cast<size_t>(face)], CV, 1.0, row, ld);
-      }
-      if (near[r]) {
-        const Face& f = G.faces[static_cast<size_t>(face)];
-        add_tetrahedron_barycentric(x, f, CV, 1.0, row, ld);
-        add_tetrahedron_barycentric(at[r], f, CV, -1.0, row, ld);
-      }
-    }
-  });
+  parallel_chunks(P.rows(), kernel == Kernel::Reference ? 1 : threads, SomiglianaBinder::kRowChunk, progress,
+                  [&](Index begin, Index end, int) { outside += binder.rows(P, begin, end, W.data(), W.rows()); });
   if (outside_count) *outside_count = outside.load();
   return W;
 }
@@ -713,6 +736,42 @@ Eigen::MatrixXd somigliana_coordinates_3d(const Eigen::MatrixXd& P, const Eigen:
                                           const Eigen::MatrixXi& CT, int* outside_count, int threads,
                                           const std::function<bool(double)>& progress) {
   return somigliana_impl(P, CV, CT, outside_count, threads, progress, Kernel::Fast);
+}
+
+WeightMatrix somigliana_weights_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
+                                   int* outside_count, int threads, const std::function<bool(double)>& progress) {
+  const SomiglianaBinder binder(P, CV, CT, Kernel::Fast);
+  const Index n = P.rows();
+  const std::thread::id caller = std::this_thread::get_id();
+  std::atomic<Index> done{0};
+  std::atomic<int> outside{0};
+  std::atomic<bool> cancelled{false};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  // from_dense_rows hands out blocks of rows (multiples of 64) and takes their float copy while they are
+  // in cache. It may not throw: a failure or a cancel skips the remaining blocks and is raised after.
+  WeightMatrix W = WeightMatrix::from_dense_rows(
+      n, binder.G.cols,
+      [&](Index begin, Index end, double* data) {
+        if (cancelled.load(std::memory_order_relaxed)) return;
+        try {
+          for (Index b = begin; b < end; b += SomiglianaBinder::kRowChunk)
+            outside += binder.rows(P, b, std::min(end, b + SomiglianaBinder::kRowChunk), data, n);
+        } catch (...) {
+          const std::lock_guard<std::mutex> lock(failure_mutex);
+          if (!failure) failure = std::current_exception();
+          cancelled = true;
+          return;
+        }
+        const Index finished = done += end - begin;
+        if (progress && std::this_thread::get_id() == caller && !progress(static_cast<double>(finished) / n))
+          cancelled = true;
+      },
+      threads);
+  if (failure) std::rethrow_exception(failure);
+  if (cancelled.load() || (progress && !progress(1.0))) throw Error("bind cancelled");
+  if (outside_count) *outside_count = outside.load();
+  return W;
 }
 
 Eigen::MatrixXd somigliana_coordinates_3d_reference(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV,

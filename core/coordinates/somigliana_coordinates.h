@@ -51,6 +51,8 @@
 #include <Eigen/Core>
 #include <functional>
 
+#include "core/weights/weight_matrix.h"
+
 namespace cw {
 
 constexpr double kMinPoissonRatio = -0.9;
@@ -71,6 +73,13 @@ Eigen::Index somigliana_columns(Eigen::Index nv, Eigen::Index nt);
 Eigen::MatrixXd somigliana_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV,
                                           const Eigen::MatrixXi& CT, int* outside_count = nullptr, int threads = 0,
                                           const std::function<bool(double)>& progress = {});
+
+// The same W built as a WeightMatrix: rows bound block by block, each block's float copy taken while it is in
+// cache (WeightMatrix::from_dense_rows), equal to from_dense(somigliana_coordinates_3d(...)) bit for bit.
+// What bind_cage uses.
+WeightMatrix somigliana_weights_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV, const Eigen::MatrixXi& CT,
+                                   int* outside_count = nullptr, int threads = 0,
+                                   const std::function<bool(double)>& progress = {});
 
 // The same closed forms transcribed plainly, face by face and corner by corner with Eigen 3x3 matrices and
 // libm, one thread. Slow; the reference the fast path is tested against.
