@@ -420,12 +420,16 @@ __attribute__((always_inline)) inline void somigliana_points_simd(const double* 
     den = off ? den : simd::vabs<D, I>(sm);
     const I ok = (num > 0) & (den > 0);
     const D lg = ok ? simd::vlog_ratio<D, I, U>(ok ? num : one, ok ? den : one) : zero;
+    // diff = s+/R+ - s-/R- and J = diff / R0^2 with one division: where s+ and s- have the same sign
+    // J = (s+^2 - s-^2) / ((s+ R- + s- R+) R+ R-) (no cancellation) and diff = J R0^2.
     const I same = sm * sp > 0;
-    const D split = same ? (sp * Rm + sm * Rp) * Rp * Rm : one;
-    const D diff = same ? (sp * sp - sm * sm) * R0sq / split : sp * iRp - sm * iRm;
+    const D other = sp * iRp - sm * iRm;
+    const D J = off ? (same ? sp * sp - sm * sm : other) / (same ? (sp * Rm + sm * Rp) * Rp * Rm : off ? R0sq : one)
+                    : zero;
+    const D diff = same ? J * R0sq : other;
     const D L = off ? lg : zero;
     store(E + (5 * e + 0) * N, L);
-    store(E + (5 * e + 1) * N, off ? diff / (off ? R0sq : one) : zero);  // J
+    store(E + (5 * e + 1) * N, J);
     store(E + (5 * e + 2) * N, iRm - iRp);                                // K1
     store(E + (5 * e + 3) * N, off ? L - diff : lg);                      // K2
     store(E + (5 * e + 4) * N, Rp - Rm);                                  // D
