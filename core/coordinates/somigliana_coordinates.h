@@ -67,8 +67,9 @@ Eigen::Index somigliana_columns(Eigen::Index nv, Eigen::Index nt);
 
 // P: #P x 3 points; CV: #C x 3 cage vertices; CT: #T x 3 outward triangles (non-degenerate).
 // Returns #P x somigliana_columns(#C, #T). outside_count: points outside the cage.
-// Fast path: per-point edge integrals shared by the two faces of each edge, per-face constants
-// precomputed, threads (0 = all); progress in [0,1] from the calling thread, false cancels
+// Fast path: SIMD over points (4 lanes AVX2+FMA, else 2 SSE2), each unique edge's integrals once per point,
+// per-face constants precomputed, no allocation per point; within 1e-9 (relative) of the reference, also
+// near the cage; threads (0 = all); progress in [0,1] from the calling thread, false cancels
 // (cw::Error("bind cancelled")).
 Eigen::MatrixXd somigliana_coordinates_3d(const Eigen::MatrixXd& P, const Eigen::MatrixXd& CV,
                                           const Eigen::MatrixXi& CT, int* outside_count = nullptr, int threads = 0,
