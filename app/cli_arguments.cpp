@@ -60,6 +60,17 @@ float parse_float(const std::string& option, const std::string& text) {
   return static_cast<float>(v);
 }
 
+// --poisson-ratio: a number in Somigliana's accepted range, the error naming the option.
+double parse_poisson_ratio(const std::string& option, const std::string& text) {
+  const double nu = parse_double(option, text);
+  try {
+    check_poisson_ratio(nu);
+  } catch (const Error& e) {
+    throw Error(option, e.what());
+  }
+  return nu;
+}
+
 void parse_size(const std::string& text, int& w, int& h) {
   const auto x = text.find_first_of("xX");
   if (x == std::string::npos) throw Error("--size", "expects WxH (e.g. 1280x960), got '" + text + "'");
@@ -84,6 +95,10 @@ DeformArgs parse_deform_args(int argc, char** argv) {
     else if (arg == "--topk") { a.topk = parse_int(arg, options.value(), 1); a.topk_given = true; }
     else if (arg == "--threads") a.threads = parse_int(arg, options.value(), 0);
     else if (arg == "--grid") { a.grid = parse_int(arg, options.value(), 2); a.grid_given = true; }
+    else if (arg == "--poisson-ratio") {
+      a.poisson_ratio = parse_poisson_ratio(arg, options.value());
+      a.poisson_ratio_given = true;
+    }
     else if (arg == "--cache") { a.cache = options.value(); a.cache_given = true; }
     else if (arg == "--keep-normals") a.keep_normals = true;
     else if (arg == "--move-joints") a.move_joints = true;
@@ -97,8 +112,8 @@ DeformArgs parse_deform_args(int argc, char** argv) {
   if (a.output.empty()) throw Error("missing -o OUT: the output file (.obj, .gltf or .glb)");
   if (!a.stack.empty()) {
     if (!a.cage.empty() || !a.pose.empty()) throw Error("--stack cannot be combined with --cage/--pose");
-    if (a.coords_given || a.topk_given || a.grid_given || a.cache_given)
-      throw Error("--coords, --topk, --grid and --cache apply to cage deformation, not to --stack");
+    if (a.coords_given || a.topk_given || a.grid_given || a.cache_given || a.poisson_ratio_given)
+      throw Error("--coords, --topk, --grid, --cache and --poisson-ratio apply to cage deformation, not to --stack");
     if (a.move_joints) throw Error("--move-joints applies to cage deformation (--cage/--pose), not to --stack");
   } else {
     if (a.cage.empty()) throw Error("missing --cage CAGE (or --stack STACK.json)");
@@ -129,6 +144,10 @@ RenderArgs parse_render_args(int argc, char** argv) {
     else if (arg == "--cage") a.cage = options.value();
     else if (arg == "--pose") a.pose = options.value();
     else if (arg == "--coords") { a.coords = options.value(); parse_coord_method(a.coords); }
+    else if (arg == "--poisson-ratio") {
+      a.poisson_ratio = parse_poisson_ratio(arg, options.value());
+      a.poisson_ratio_given = true;
+    }
     else if (arg == "--stack") a.stack = options.value();
     else if (arg == "--frames") { a.frames = options.value(); parse_frame_range(a.frames, "--frames"); }
     else if (arg == "--fps") {

@@ -5,6 +5,7 @@
 // that need the file system (output folder, input files) stay in the commands.
 #include <string>
 
+#include "core/coordinates/somigliana_coordinates.h"
 #include "core/geometry/cage_generation.h"
 
 namespace cw::app {
@@ -12,6 +13,8 @@ namespace cw::app {
 struct DeformArgs {
   std::string mesh, cage, pose, stack, output, coords = "mvc", cache;
   int topk = 0, threads = 0, grid = 64;
+  double poisson_ratio = kDefaultPoissonRatio;
+  bool poisson_ratio_given = false;
   bool coords_given = false, topk_given = false, grid_given = false, cache_given = false;
   bool keep_normals = false, quiet = false, help = false, move_joints = false;
 };
@@ -20,6 +23,8 @@ struct DeformArgs {
 struct RenderArgs {
   std::string input, cage, pose, coords, output, stack, frames;
   double fps = 0;
+  double poisson_ratio = 0;
+  bool poisson_ratio_given = false;
   int width = 1280, height = 960;
   std::string view;
   bool yaw_given = false, pitch_given = false;

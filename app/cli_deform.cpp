@@ -47,6 +47,9 @@ const char* const kUsage =
     "                     qmvc (quad mean value: quads as bilinear patches)\n"
     "                     smvc (spherical mean value: polygon faces of any size)\n"
     "                     mec (maximum entropy, QMVC prior: non-negative inside)\n"
+    "                     somig (Somigliana, 3D cages)\n"
+    "  --poisson-ratio NU Somigliana coordinates: Poisson ratio in [-0.9, 0.45] (default 0.3); higher keeps\n"
+    "                     volume more (a stretched part thins, a squashed one bulges)\n"
     "  --stack STACK.json apply a deformer stack instead of a cage (not combinable with --cage/--pose)\n"
     "  -o, --output OUT   output file (.obj, .gltf or .glb); an existing file is replaced only on success\n"
     "  --topk K           keep the K largest weights per mesh vertex (sparse weights, rows renormalised)\n"
@@ -130,6 +133,10 @@ int deform(const DeformArgs& a) {
     check_mesh_extension(a.cage);
     check_mesh_extension(a.pose);
     method = parse_coord_method(a.coords);
+    if (a.poisson_ratio_given && method != CoordMethod::Somigliana)
+      throw Error("--poisson-ratio", "applies to --coords somig, not " + coord_method_name(method));
+    if (a.topk_given && method == CoordMethod::Somigliana)
+      throw Error("--topk", "does not apply to somig (its weights are matrix entries, not a partition of unity)");
   }
 
   if (a.move_joints && lower_extension(a.output) == "obj")
@@ -184,6 +191,7 @@ int deform(const DeformArgs& a) {
     options.grid = a.grid;
     options.threads = a.threads;
     options.cache_dir = a.cache;
+    options.poisson_ratio = a.poisson_ratio;
     BindProgress progress(a.quiet, "binding (" + coord_method_name(method) + ")");
     const auto t0 = clock::now();
     // Batch output in full double precision, W bound and applied block by block (never stored whole).

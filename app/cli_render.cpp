@@ -60,7 +60,8 @@ const char* const kUsage =
     "  --zoom F            magnification: 2 = twice as close (default 1)\n"
     "  --cage CAGE         rest cage for MESH; --pose POSED_CAGE its posed vertices; --coords METHOD\n"
     "                      mvc (default), hc, gc, bary, mvc2d, qmvc,\n"
-    "                      smvc, mec\n"
+    "                      smvc, mec, somig\n"
+    "  --poisson-ratio NU  somig: Poisson ratio in [-0.9, 0.45] (default 0.3, or the scene's)\n"
     "  --stack STACK.json  deformer stack applied after the cage (replaces a scene's \"stack\")\n"
     "  --frames A:B        render animation frames A..B (inclusive, 0-based; A alone = one frame);\n"
     "                      like export-anim: the scene's animation, then its deformer stack with its keys\n"
@@ -80,11 +81,14 @@ Scene make_scene(const RenderArgs& a) {
   if (is_scene) {
     if (!a.cage.empty() || !a.pose.empty() || !a.coords.empty())
       throw Error(a.input.empty() ? "--cage" : a.input, "--cage/--pose/--coords go with a MESH, not a scene file");
-    return load_scene(a.input.empty() ? resource_path("assets/default_scene.json") : a.input);
+    Scene scene = load_scene(a.input.empty() ? resource_path("assets/default_scene.json") : a.input);
+    if (a.poisson_ratio_given) scene.bind_options.poisson_ratio = a.poisson_ratio;  // overrides the file's
+    return scene;
   }
   if (!a.pose.empty() && a.cage.empty()) throw Error("--pose", "needs --cage (the rest cage)");
   Scene scene = scene_from_files(a.input, a.cage);
   if (!a.coords.empty()) scene.method = parse_coord_method(a.coords);
+  if (a.poisson_ratio_given) scene.bind_options.poisson_ratio = a.poisson_ratio;
   if (!a.pose.empty()) scene.posed_cage = load_pose(a.pose, *scene.cage);
   return scene;
 }
@@ -224,7 +228,7 @@ int run_render(int argc, char** argv) {
   camera.zoom(1.0f / args.zoom);
 
   for (size_t k = 0; k < positions.size(); ++k) {
-    if (gpu_weights) renderer.set_controls(scene.binding->controls(cages[k]));
+    if (gpu_weights) renderer.set_controls(scene.binding->controls(cages[k], scene.bind_options.poisson_ratio));
     else renderer.set_deformed_positions(positions[k]);
     if (k == 0 && args.heatmap >= 0) {
       if (gpu_weights) {

@@ -320,6 +320,7 @@ class Editor {
   MeshMaterials materials_;
   std::shared_ptr<const CageBinding> shown_binding_;
   Eigen::MatrixXd shown_pose_;
+  double shown_poisson_ratio_ = kDefaultPoissonRatio;  // Somigliana nu of the uploaded controls
   bool shown_stack_ = false;
   std::shared_ptr<const DeformerStack> shown_stack_ptr_;
   std::string shown_falloff_key_;

@@ -13,6 +13,7 @@
 #include "core/coordinates/mean_value_coordinates_2d.h"
 #include "core/coordinates/quad_mean_value_coordinates.h"
 #include "core/coordinates/spherical_mean_value_coordinates.h"
+#include "core/coordinates/somigliana_coordinates.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/winding_number.h"
 
@@ -23,6 +24,7 @@ struct NamedMethod {
   CoordMethod method;
   const char* name;
 };
+// In the order of the enum.
 const NamedMethod kCoordMethodNames[] = {
     {CoordMethod::Barycentric, "bary"},
     {CoordMethod::MeanValue, "mvc"},
@@ -32,8 +34,18 @@ const NamedMethod kCoordMethodNames[] = {
     {CoordMethod::QuadMeanValue, "qmvc"},
     {CoordMethod::SphericalMeanValue, "smvc"},
     {CoordMethod::MaximumEntropy, "mec"},
+    {CoordMethod::Somigliana, "somig"},
 };
 }  // namespace
+
+const std::vector<CoordMethod>& all_coord_methods() {
+  static const std::vector<CoordMethod> methods = [] {
+    std::vector<CoordMethod> all;
+    for (const NamedMethod& m : kCoordMethodNames) all.push_back(m.method);
+    return all;
+  }();
+  return methods;
+}
 
 CoordMethod parse_coord_method(const std::string& name) {
   std::string expected;
@@ -54,7 +66,7 @@ static Error not_available(CoordMethod m) {
   return Error("coordinate method '" + coord_method_name(m) + "' is not available");
 }
 
-Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
+Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage, double nu) const {
   if (posed_cage.rows() != rest_cage.rows() || posed_cage.cols() != 3)
     throw Error("posed cage has " + std::to_string(posed_cage.rows()) + " vertices but the bound cage has " +
                 std::to_string(rest_cage.rows()));
@@ -81,6 +93,8 @@ Eigen::MatrixXd CageBinding::controls(const Eigen::MatrixXd& posed_cage) const {
       }
       return C;
     }
+    case CoordMethod::Somigliana:
+      return somigliana_controls_3d(rest_cage, cage_triangles, posed_cage, nu);
   }
   throw not_available(method);
 }
@@ -190,12 +204,14 @@ static Eigen::MatrixXd polygon_face_weights(const Eigen::MatrixXd& V, const Mesh
   else
     throw Error("mec: the prior must be qmvc or mvc, not " + coord_method_name(options.mec_prior));
   Eigen::MatrixXd W = maximum_entropy_coordinates(cage.V, V, prior, &binding.mec, options.threads, progress);
-  if (binding.mec.failed > 0)
-    binding.warnings.push_back("mec: Newton did not converge for " + std::to_string(binding.mec.failed) + " of " +
-                               std::to_string(binding.mec.points) +
-                               " points (outside the convex hull of their prior's support); they keep the " +
-                               coord_method_name(options.mec_prior) + " coordinates");
+  if (binding.mec.failed > 0) binding.warnings.push_back(mec_convergence_warning(binding.mec, options.mec_prior));
   return W;
+}
+
+std::string mec_convergence_warning(const MecReport& report, CoordMethod prior) {
+  return "mec: Newton did not converge for " + std::to_string(report.failed) + " of " +
+         std::to_string(report.points) + " points (outside the convex hull of their prior's support); they keep the " +
+         coord_method_name(prior) + " coordinates";
 }
 
 // Planar cages (one polygon face, constant z): every 2D method; mesh z is ignored by the weights.
@@ -234,6 +250,8 @@ static CageBinding bind_planar_cage(const Eigen::MatrixXd& V, const Mesh& cage, 
     case CoordMethod::SphericalMeanValue:
     case CoordMethod::MaximumEntropy:
       throw Error(cage.path, coord_method_name(method) + " needs a closed 3D cage; use mvc2d for a 2D cage");
+    case CoordMethod::Somigliana:
+      throw Error(cage.path, "somig needs a closed 3D triangle or polygon cage; this one is planar (use gc or mvc2d)");
   }
   binding.outside_count = outside;
   if (cage2.reversed)
@@ -277,7 +295,8 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
   binding.cage_triangles = triangulate(cage.F);
   check_bind_input(V, cage, binding.cage_triangles);
 
-  if (method == CoordMethod::MeanValue || method == CoordMethod::Harmonic || method == CoordMethod::Green)
+  if (method == CoordMethod::MeanValue || method == CoordMethod::Harmonic || method == CoordMethod::Green ||
+      method == CoordMethod::Somigliana)
     warn_if_triangulated(cage, method, binding.warnings);
 
   switch (method) {
@@ -302,6 +321,13 @@ CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod me
       binding.W = WeightMatrix::from_dense(green_coordinates_3d(V, cage.V, binding.cage_triangles,
                                                                 &binding.outside_count, true, options.threads,
                                                                 progress));
+      return binding;
+    case CoordMethod::Somigliana:
+      check_poisson_ratio(options.poisson_ratio);
+      check_triangle_areas(cage, binding.cage_triangles);
+      binding.poisson_ratio = options.poisson_ratio;
+      binding.W = somigliana_weights_3d(V, cage.V, binding.cage_triangles, &binding.outside_count, options.threads,
+                                        progress);
       return binding;
     case CoordMethod::Barycentric:
     case CoordMethod::MeanValue2D:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <mutex>
 
 #include "core/base/error.h"
 #include "core/base/thread_count.h"
@@ -38,6 +39,7 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
     result.method = b.method;
     result.outside_count = b.outside_count;
     result.warnings = std::move(b.warnings);
+    result.mec = b.mec;
     return result;
   }
 
@@ -58,8 +60,15 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
   result.V.topRows(kStreamBlockRows) = first.W.apply_exact(C);
   result.method = first.method;
   result.warnings = std::move(first.warnings);
+  // mec's convergence warning counts the points of one block: it is replaced by the count over all blocks
+  MecReport mec = first.mec;
+  if (mec.failed > 0)
+    result.warnings.erase(std::remove(result.warnings.begin(), result.warnings.end(),
+                                      mec_convergence_warning(mec, options.mec_prior)),
+                          result.warnings.end());
   first = CageBinding{};  // its block of W is not kept
 
+  std::mutex mec_mutex;
   std::atomic<int> outside{first_outside};
   // Blocks 1 .. blocks-1, one per chunk, taken on demand by the worker threads.
   parallel_chunks(blocks - 1, options.threads, 1, progress, [&](long long chunk, long long, int) {
@@ -67,8 +76,17 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
     const CageBinding b = bind_block(V, begin, end, cage, method, one_thread, topk);
     result.V.middleRows(begin, end - begin) = b.W.apply_exact(C);
     outside += b.outside_count;
+    if (method == CoordMethod::MaximumEntropy) {
+      std::lock_guard<std::mutex> lock(mec_mutex);
+      mec.points += b.mec.points;
+      mec.failed += b.mec.failed;
+      mec.total_iterations += b.mec.total_iterations;
+      mec.max_iterations = std::max(mec.max_iterations, b.mec.max_iterations);
+    }
   });
   result.outside_count = outside;
+  result.mec = mec;
+  if (mec.failed > 0) result.warnings.push_back(mec_convergence_warning(mec, options.mec_prior));
   return result;
 }
 

@@ -24,6 +24,7 @@ struct StreamedDeformation {
   CoordMethod method = CoordMethod::MeanValue;  // as bound (a planar cage turns mvc into mvc2d)
   int outside_count = 0;
   std::vector<std::string> warnings;
+  MecReport mec;                      // mec only: over every block
 };
 
 StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& cage, const Eigen::MatrixXd& posed,

@@ -45,6 +45,11 @@ void expect_same_as_stored(CoordMethod method, int topk) {
     ASSERT_EQ(streamed.V.rows(), P.rows());
     EXPECT_EQ(streamed.outside_count, stored.outside_count);
     EXPECT_GT(streamed.outside_count, 0);
+    // mec's report and its warning count every block, not the first one only
+    EXPECT_EQ(streamed.mec.points, stored.mec.points);
+    EXPECT_EQ(streamed.mec.failed, stored.mec.failed);
+    EXPECT_EQ(streamed.mec.total_iterations, stored.mec.total_iterations);
+    EXPECT_EQ(streamed.warnings, stored.warnings);
     EXPECT_EQ((streamed.V - expected).cwiseAbs().maxCoeff(), 0.0)
         << coord_method_name(method) << " top-" << topk << ", " << threads << " threads";
     // The pose moved the mesh: equality is not that of two unmoved meshes.
@@ -56,6 +61,17 @@ void expect_same_as_stored(CoordMethod method, int topk) {
 
 TEST(StreamedDeformation, MeanValueEqualsStoredW) { expect_same_as_stored(CoordMethod::MeanValue, 0); }
 TEST(StreamedDeformation, MeanValueTopKEqualsStoredW) { expect_same_as_stored(CoordMethod::MeanValue, 4); }
+TEST(StreamedDeformation, QuadMeanValueEqualsStoredW) { expect_same_as_stored(CoordMethod::QuadMeanValue, 0); }
+TEST(StreamedDeformation, SomiglianaEqualsStoredW) { expect_same_as_stored(CoordMethod::Somigliana, 0); }
+TEST(StreamedDeformation, MaximumEntropyEqualsStoredWAndCountsEveryBlock) {
+  expect_same_as_stored(CoordMethod::MaximumEntropy, 0);
+  // the points outside the cube's hull fail in every block: the count is theirs, over the whole mesh
+  const Mesh cage = cw_test::cube_cage();
+  const Eigen::MatrixXd P = points_around_cube(3 * kStreamBlockRows + 17);
+  const StreamedDeformation streamed = deform_cage_streamed(P, cage, posed_cube(cage), CoordMethod::MaximumEntropy);
+  EXPECT_EQ(streamed.mec.points, P.rows());
+  EXPECT_GT(streamed.mec.failed, kStreamBlockRows / 4);
+}
 TEST(StreamedDeformation, GreenEqualsStoredW) { expect_same_as_stored(CoordMethod::Green, 0); }
 TEST(StreamedDeformation, GreenTopKEqualsStoredW) { expect_same_as_stored(CoordMethod::Green, 6); }
 
