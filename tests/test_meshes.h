@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -12,6 +13,23 @@
 namespace cw_test {
 
 using cw::Mesh;
+
+// n points in [-0.1, 1.1]^3 around the unit cube cage (about 40% outside it).
+inline Eigen::MatrixXd points_around_cube(Eigen::Index n, unsigned seed = 7) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.1, 1.1);
+  Eigen::MatrixXd P(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) P.row(i) << u(rng), u(rng), u(rng);
+  return P;
+}
+
+// The cube cage's vertices with two corners pulled.
+inline Eigen::MatrixXd posed_cube(const Mesh& cage) {
+  Eigen::MatrixXd posed = cage.V;
+  posed.row(6) += Eigen::RowVector3d(0.3, 0.2, 0.4);
+  posed.row(0) -= Eigen::RowVector3d(0.1, 0.0, 0.05);
+  return posed;
+}
 
 inline Mesh cube_cage() {
   Mesh m;

@@ -4,8 +4,6 @@
 // with and without top-K, inside and outside the cage, on more rows than one block.
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "core/base/error.h"
 #include "core/coordinates/streamed_cage_deformation.h"
 #include "tests/test_meshes.h"
@@ -14,21 +12,8 @@ using namespace cw;
 
 namespace {
 
-// n points in [-0.1, 1.1]^3 around the unit cube cage (about 40% outside it).
-Eigen::MatrixXd points_around_cube(Eigen::Index n) {
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(-0.1, 1.1);
-  Eigen::MatrixXd P(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i) P.row(i) << u(rng), u(rng), u(rng);
-  return P;
-}
-
-Eigen::MatrixXd posed_cube(const Mesh& cage) {
-  Eigen::MatrixXd posed = cage.V;
-  posed.row(6) += Eigen::RowVector3d(0.3, 0.2, 0.4);  // pull one corner
-  posed.row(0) -= Eigen::RowVector3d(0.1, 0.0, 0.05);
-  return posed;
-}
+using cw_test::points_around_cube;
+using cw_test::posed_cube;
 
 void expect_same_as_stored(CoordMethod method, int topk) {
   const Mesh cage = cw_test::cube_cage();

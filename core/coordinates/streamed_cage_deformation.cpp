@@ -25,6 +25,13 @@ CageBinding bind_block(const Eigen::MatrixXd& V, Eigen::Index begin, Eigen::Inde
 
 }  // namespace
 
+void check_block_positions(const Eigen::MatrixXd& V) {
+  if (V.cols() != 3) throw Error("mesh positions must have 3 coordinates");
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    if (!V.row(i).allFinite())
+      throw Error("mesh vertex " + std::to_string(i + 1) + " has a NaN or infinite coordinate");
+}
+
 StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& cage, const Eigen::MatrixXd& posed,
                                          CoordMethod method, const BindOptions& options, int topk,
                                          const ProgressFn& progress) {
@@ -41,11 +48,7 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
     return result;
   }
 
-  // A block names its vertices from its own first row: bad positions are reported here, by mesh index.
-  if (V.cols() != 3) throw Error("mesh positions must have 3 coordinates");
-  for (Eigen::Index i = 0; i < n; ++i)
-    if (!V.row(i).allFinite())
-      throw Error("mesh vertex " + std::to_string(i + 1) + " has a NaN or infinite coordinate");
+  check_block_positions(V);
   BindOptions one_thread = options;
   one_thread.threads = 1;
   // The first block on this thread: it validates the inputs once (a bad cage fails before any thread

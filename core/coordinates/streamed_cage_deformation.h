@@ -26,6 +26,10 @@ struct StreamedDeformation {
   std::vector<std::string> warnings;
 };
 
+// The input check of block-by-block binds (here and single_precision_binding): positions are #V x 3 and
+// finite, else cw::Error naming the first bad vertex by its mesh index (a block would name it by its own).
+void check_block_positions(const Eigen::MatrixXd& V);
+
 StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& cage, const Eigen::MatrixXd& posed,
                                          CoordMethod method, const BindOptions& options = {}, int topk = 0,
                                          const ProgressFn& progress = {});

@@ -140,33 +140,45 @@ void set_simd_baseline_only(bool baseline_only) { g_baseline_only = baseline_onl
 void WeightMatrix::allocate_dense_copies() {
   // Uninitialised: the threads of copy_dense_rows do the first touch, on huge pages where possible
   // (a 100k x 129 float copy is ~13k page faults in 4 KiB pages).
-  Df_.resize(D_.size());
+  Df_.resize(rows_ * cols_);
   advise_huge_pages(Df_.data(), static_cast<std::size_t>(Df_.size()) * sizeof(float));
-  row_sums_.resize(D_.rows());
+  row_sums_.resize(rows_);
 }
 
-void WeightMatrix::copy_dense_rows(Eigen::Index b, Eigen::Index e) {
-  const Eigen::Index rows = D_.rows(), cols = D_.cols(), block = copy_block_rows(cols);
+void WeightMatrix::copy_dense_rows(const double* src, Eigen::Index ld, Eigen::Index b, Eigen::Index e) {
+  const Eigen::Index block = copy_block_rows(cols_);
   for (Eigen::Index b0 = b; b0 < e; b0 += block) {
     const Eigen::Index len = std::min(block, e - b0);
-    for (Eigen::Index j = 0; j < cols; ++j) {
-      const double* src = D_.data() + j * rows + b0;
-      float* dst = Df_.data() + j * rows + b0;
-      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(src[i]);
+    const double* first = src + (b0 - b);
+    for (Eigen::Index j = 0; j < cols_; ++j) {
+      const double* from = first + j * ld;
+      float* dst = Df_.data() + j * rows_ + b0;
+      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(from[i]);
     }
-    row_sums_.segment(b0, len) = D_.middleRows(b0, len).rowwise().sum();
+    // Left to right along each row, whatever the block: the same sums for every way W is built.
+    double* sums = row_sums_.data() + b0;
+    std::fill(sums, sums + len, 0.0);
+    for (Eigen::Index j = 0; j < cols_; ++j)
+      for (Eigen::Index i = 0; i < len; ++i) sums[i] += first[j * ld + i];
   }
+}
+
+Eigen::MatrixXd WeightMatrix::float_rows(Eigen::Index b, Eigen::Index e) const {
+  return dense_float().middleRows(b, e - b).cast<double>();
 }
 
 WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
   WeightMatrix m;
   m.sparse_ = false;
+  m.rows_ = W.rows();
+  m.cols_ = W.cols();
   m.D_ = std::move(W);
   // Float copy and row sums over row blocks in parallel, one read of W: for a 100k x 129 matrix this
   // pass is as costly as many binds themselves, mostly first-touch page faults on the float copy.
   m.allocate_dense_copies();
-  split_rows(m.D_.rows(), static_cast<double>(m.D_.size()),
-             [&m](Eigen::Index b, Eigen::Index e) { m.copy_dense_rows(b, e); });
+  split_rows(m.rows_, static_cast<double>(m.D_.size()), [&m](Eigen::Index b, Eigen::Index e) {
+    m.copy_dense_rows(m.D_.data() + b, m.rows_, b, e);
+  });
   return m;
 }
 
@@ -178,6 +190,8 @@ WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols,
   if (threads < 0) throw Error("weight matrix: threads must be 0 (all hardware threads) or positive");
   WeightMatrix m;
   m.sparse_ = false;
+  m.rows_ = rows;
+  m.cols_ = cols;
   m.D_.resize(rows, cols);  // uninitialised; fill does the first touch
   advise_huge_pages(m.D_.data(), static_cast<std::size_t>(m.D_.size()) * sizeof(double));
   m.allocate_dense_copies();
@@ -188,11 +202,50 @@ WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols,
         for (Eigen::Index b0 = b; b0 < e; b0 += block) {
           const Eigen::Index e0 = std::min(e, b0 + block);
           fill(b0, e0, m.D_.data());
-          m.copy_dense_rows(b0, e0);
+          m.copy_dense_rows(m.D_.data() + b0, m.rows_, b0, e0);
         }
       },
       threads);
   return m;
+}
+
+WeightMatrix WeightMatrix::single_precision_from_blocks(Eigen::Index rows, Eigen::Index cols,
+                                                        const DenseRowBlock& block, Eigen::Index block_rows,
+                                                        int threads, const std::function<bool(double)>& progress) {
+  if (rows < 0 || cols < 0)
+    throw Error("weight matrix: negative size " + std::to_string(rows) + " x " + std::to_string(cols));
+  if (!block) throw Error("weight matrix: no function for the dense row blocks");
+  if (block_rows < 1) throw Error("weight matrix: row blocks need at least one row");
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.rows_ = rows;
+  m.cols_ = cols;
+  m.allocate_dense_copies();
+  parallel_chunks(rows, threads, block_rows, progress, [&](long long b, long long e, int) {
+    const Eigen::MatrixXd B = block(b, e);
+    if (B.rows() != e - b || B.cols() != cols)
+      throw Error("weight matrix: a row block is " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) +
+                  ", expected " + std::to_string(e - b) + " x " + std::to_string(cols));
+    m.copy_dense_rows(B.data(), B.rows(), b, e);
+  });
+  return m;
+}
+
+WeightMatrix WeightMatrix::single_precision() const {
+  if (sparse_ || is_single_precision()) return *this;
+  WeightMatrix m;
+  m.rows_ = rows_;
+  m.cols_ = cols_;
+  m.Df_ = Df_;
+  m.row_sums_ = row_sums_;
+  return m;
+}
+
+Eigen::VectorXd WeightMatrix::column(Eigen::Index j) const {
+  if (j < 0 || j >= cols()) throw Error("weight matrix: no column " + std::to_string(j));
+  if (sparse_) return Eigen::VectorXd(S_.col(j));
+  if (D_.size()) return D_.col(j);
+  return dense_float().col(j).cast<double>();
 }
 
 WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
@@ -203,7 +256,10 @@ WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
   return m;
 }
 
-Eigen::MatrixXd WeightMatrix::to_dense() const { return sparse_ ? Eigen::MatrixXd(S_) : D_; }
+Eigen::MatrixXd WeightMatrix::to_dense() const {
+  if (sparse_) return Eigen::MatrixXd(S_);
+  return D_.size() || rows_ * cols_ == 0 ? D_ : Eigen::MatrixXd(dense_float().cast<double>());
+}
 
 WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_cols) const {
   if (K <= 0) throw Error("top-K: K must be at least 1 (got " + std::to_string(K) + ")");
@@ -253,7 +309,13 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
           if (it.col() < affine) affine_sum += it.value();
         }
       } else {
-        if ((i - begin) % kBlock == 0) block = D_.middleRows(i, std::min(kBlock, end - i));
+        if ((i - begin) % kBlock == 0) {
+          const Eigen::Index len = std::min(kBlock, end - i);
+          if (D_.size())
+            block = D_.middleRows(i, len);
+          else
+            block = float_rows(i, i + len);
+        }
         const double* row = block.data() + ((i - begin) % kBlock) * nc;
         for (Eigen::Index j = 0; j < nc; ++j) {
           if (row[j] == 0.0) continue;
@@ -305,8 +367,12 @@ void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
     return;
   }
   if (k != 3 || cols() == 0) {
-    split_rows(n, static_cast<double>(D_.size()) * static_cast<double>(k),
-               [&](Eigen::Index b, Eigen::Index e) { out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C; });
+    split_rows(n, static_cast<double>(rows_ * cols_) * static_cast<double>(k), [&](Eigen::Index b, Eigen::Index e) {
+      if (D_.size())
+        out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C;
+      else
+        out.middleRows(b, e - b).noalias() = float_rows(b, e) * C;
+    });
     return;
   }
   // Centroid shift: W C = (W 1) c0 + W (C - c0); the float part only carries offsets from c0.
@@ -318,7 +384,7 @@ void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
     for (int c = 0; c < 3; ++c) Cs[c * nc + j] = static_cast<float>(C(j, c) - c0[c]);
   const bool avx2 = simd_avx2_enabled();
   double* dst = out.data();
-  split_rows(n, static_cast<double>(D_.size()) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
+  split_rows(n, static_cast<double>(rows_ * cols_) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
     if (avx2)
       dense_apply_float_avx2(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
     else
@@ -335,10 +401,17 @@ Eigen::MatrixXd WeightMatrix::apply(const Eigen::MatrixXd& C) const {
 Eigen::MatrixXd WeightMatrix::apply_exact(const Eigen::MatrixXd& C) const {
   check_controls(*this, C);
   Eigen::MatrixXd out(rows(), C.cols());
-  if (sparse_)
+  if (sparse_) {
     out.noalias() = S_ * C;
-  else
+  } else if (D_.size() || rows_ * cols_ == 0) {
     out.noalias() = D_ * C;
+  } else {
+    constexpr Eigen::Index kBlock = 4096;  // float rows widened a block at a time
+    for (Eigen::Index b = 0; b < rows_; b += kBlock) {
+      const Eigen::Index e = std::min(rows_, b + kBlock);
+      out.middleRows(b, e - b).noalias() = float_rows(b, e) * C;
+    }
+  }
   return out;
 }
 

@@ -26,14 +26,29 @@ class WeightMatrix {
   static WeightMatrix from_dense_rows(Eigen::Index rows, Eigen::Index cols, const DenseRowFill& fill,
                                       int threads = 0);
   static WeightMatrix from_sparse(SparseRowMatrix W);
+  // Dense W kept in single precision only, without the double matrix (the editor's W: a quarter of
+  // the memory of from_dense). block(begin, end) returns rows [begin, end) in double; they are rounded
+  // to float and their row sums taken in double, so apply() equals that of from_dense of the whole
+  // matrix. Blocks of `block_rows` rows run on `threads` threads (0 = all) with progress and cancel
+  // as in parallel_chunks (cw::Error("bind cancelled")); an exception of block is rethrown.
+  using DenseRowBlock = std::function<Eigen::MatrixXd(Eigen::Index begin, Eigen::Index end)>;
+  static WeightMatrix single_precision_from_blocks(Eigen::Index rows, Eigen::Index cols, const DenseRowBlock& block,
+                                                   Eigen::Index block_rows, int threads = 0,
+                                                   const std::function<bool(double)>& progress = {});
+  // This matrix with its double copy dropped (sparse W is returned unchanged).
+  WeightMatrix single_precision() const;
 
-  Eigen::Index rows() const { return sparse_ ? S_.rows() : D_.rows(); }
-  Eigen::Index cols() const { return sparse_ ? S_.cols() : D_.cols(); }
+  Eigen::Index rows() const { return sparse_ ? S_.rows() : rows_; }
+  Eigen::Index cols() const { return sparse_ ? S_.cols() : cols_; }
   bool is_sparse() const { return sparse_; }
+  bool is_single_precision() const { return !sparse_ && D_.size() == 0 && Df_.size() > 0; }
   bool empty() const { return rows() == 0; }
-  const Eigen::MatrixXd& dense() const { return D_; }   // valid when !is_sparse()
+  const Eigen::MatrixXd& dense() const { return D_; }   // valid when !is_sparse() && !is_single_precision()
   const SparseRowMatrix& sparse() const { return S_; }  // valid when is_sparse()
+  // The single-precision weights the GPU and apply() use, column-major (valid when !is_sparse()).
+  Eigen::Map<const Eigen::MatrixXf> dense_float() const { return {Df_.data(), rows_, cols_}; }
   Eigen::MatrixXd to_dense() const;
+  Eigen::VectorXd column(Eigen::Index j) const;  // W's column j (the weight heatmap)
 
   // Keeps the K largest |w| per row; when renormalise, rescales each row so its sum is unchanged
   // (partition of unity is preserved for coordinates that have it). Only the first `affine_cols`
@@ -46,7 +61,8 @@ class WeightMatrix {
   // the extent of C, not its distance from the origin: |error| <~ 1e-6 * extent(C).
   void apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const;
   Eigen::MatrixXd apply(const Eigen::MatrixXd& C) const;
-  // Same product entirely in double precision (slower; for reference and error measurements).
+  // Same product entirely in double precision (slower; for reference and error measurements). For a
+  // single-precision W: the double product of its float weights.
   Eigen::MatrixXd apply_exact(const Eigen::MatrixXd& C) const;
 
   // Bytes held: the weights (and, for dense W, the float copy used by apply and the row sums).
@@ -54,13 +70,16 @@ class WeightMatrix {
 
  private:
   bool sparse_ = false;
+  Eigen::Index rows_ = 0, cols_ = 0;  // dense shape (D_ is empty for a single-precision W)
   Eigen::MatrixXd D_;
   SparseRowMatrix S_;
   Eigen::VectorXf Df_;            // column-major float copy of D_ (dense only; uninitialised on resize)
   Eigen::VectorXd row_sums_;      // D_ row sums (dense only), for the centroid shift in apply
 
-  void allocate_dense_copies();                         // Df_, row_sums_ for D_'s shape
-  void copy_dense_rows(Eigen::Index b, Eigen::Index e);  // Df_ and row_sums_ of D_ rows [b, e)
+  void allocate_dense_copies();  // Df_, row_sums_ for rows_ x cols_
+  // Df_ and row_sums_ of rows [b, e) from column-major doubles at src (leading dimension ld, row b first).
+  void copy_dense_rows(const double* src, Eigen::Index ld, Eigen::Index b, Eigen::Index e);
+  Eigen::MatrixXd float_rows(Eigen::Index b, Eigen::Index e) const;  // rows [b, e) of Df_ in double
 };
 
 // Deformation error of a top-K matrix against the dense one for controls C: per-vertex distance
