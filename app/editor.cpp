@@ -646,7 +646,7 @@ void Editor::sync_heatmap(bool usable, bool use_stack, bool skinned) {
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
     if (column >= 0 && drag_weights_ && shown_binding_ && !use_stack && !skinned) {
       // The GPU holds truncated weights: show the binding's own column.
-      const Eigen::VectorXd values = shown_binding_->W.dense().col(column);
+      const Eigen::VectorXd values = shown_binding_->W.column(column);
       renderer_.set_heatmap_values(values, std::min(0.0, values.minCoeff()), values.maxCoeff());
     } else {
       renderer_.set_heatmap_column(column);
@@ -881,6 +881,7 @@ void Editor::frame() {
   // Work time of a frame (not the idle wait between frames), smoothed for the status bar.
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
   frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
+  last_frame_ms_ = ms;
 }
 
 void Editor::capture_screenshot(int fb_width, int fb_height) {
@@ -935,6 +936,9 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
         throw Error(v + ": a transform is running (transform-confirm or transform-cancel first)");
       if (v == "wait") {
         settle_frames(int(c.numbers[0]));
+      } else if (v == "print-frame-ms") {  // the last frame's work time, for measurements
+        std::printf("frame-ms %.3f\n", last_frame_ms_);
+        std::fflush(stdout);
       } else if (v == "add-deformer" || v == "set-param" || v == "toggle-deformer" || v == "move-deformer" ||
                  v == "remove-deformer" || v == "expect-deformers" || v == "tool" || v == "pick" ||
                  v == "pick-at" || v == "pull" || v == "set-falloff" || v == "falloff-euclidean" ||

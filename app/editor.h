@@ -360,6 +360,7 @@ class Editor {
   bool status_is_error_ = false;
   std::string modal_error_;
   double frame_ms_ = 0.0;
+  double last_frame_ms_ = 0.0;
 
   // no lost work
   DocumentState document_;

@@ -4,6 +4,7 @@
 #include <mutex>
 
 #include "core/base/error.h"
+#include "core/coordinates/single_precision_binding.h"
 
 namespace cw::app {
 
@@ -40,8 +41,8 @@ void BackgroundBinder::start(const BindInputs& inputs) {
         job->progress = p;
         return !job->cancel.load();
       };
-      r.binding = std::make_shared<const CageBinding>(
-          bind_cage(job->inputs.mesh->V, *job->inputs.cage, job->inputs.method, job->inputs.options, progress));
+      r.binding = std::make_shared<const CageBinding>(bind_cage_single_precision(
+          job->inputs.mesh->V, *job->inputs.cage, job->inputs.method, job->inputs.options, progress));
     } catch (const std::exception& e) {
       r.cancelled = job->cancel.load();
       r.error = r.cancelled ? "bind cancelled" : e.what();

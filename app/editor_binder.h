@@ -1,5 +1,6 @@
 #pragma once
-// Binds off the UI thread: start() launches bind_cage on a worker with a progress callback that also
+// Binds off the UI thread: start() launches bind_cage_single_precision (the editor keeps W in float
+// only, the precision the GPU draws with) on a worker with a progress callback that also
 // carries the cancel flag; poll() hands back the finished result once. Starting a new bind cancels the
 // previous one (its result is dropped). The old binding stays on screen until a new one is ready.
 #include <atomic>

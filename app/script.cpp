@@ -53,6 +53,7 @@ const std::map<std::string, Signature>& signatures() {
       {"screenshot", {Args::Text, 0, 0, "screenshot PATH"}},
       {"save-scene", {Args::Text, 0, 0, "save-scene PATH"}},
       {"wait", {Args::Ints, 1, 1, "wait FRAMES"}},
+      {"print-frame-ms", {Args::None, 0, 0, "print-frame-ms"}},
       {"expect-selected", {Args::Ints, 1, 1, "expect-selected N"}},
       {"gpu-weights", {Args::Text, 0, 0, "gpu-weights auto|exact|fast"}},
       {"expect-gpu-weights", {Args::Text, 0, 0, "expect-gpu-weights full|top-16"}},

@@ -50,18 +50,19 @@ void Renderer::Impl::upload_sparse(const SparseRowMatrix& S) {
   weight_bytes = spans.size() * sizeof(GLint) + data.size() * sizeof(float);
 }
 
-void Renderer::Impl::upload_dense(const Eigen::MatrixXd& D) {
+void Renderer::Impl::upload_dense(const Eigen::Map<const Eigen::MatrixXf>& D) {
   const std::size_t texels = static_cast<std::size_t>(D.rows()) * static_cast<std::size_t>(D.cols());
   check_texture_buffer_size(texels, "dense weight matrix");
-  std::vector<float> data(texels);
-  for (Eigen::Index i = 0; i < D.rows(); ++i)
-    for (Eigen::Index j = 0; j < D.cols(); ++j)
-      data[static_cast<size_t>(i * D.cols() + j)] = static_cast<float>(D(i, j));
-  dense_weights.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
+  // The shader reads W row-major: one transposed copy, then the GL buffer owns it.
+  {
+    std::vector<float> data(texels);
+    Eigen::Map<Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(data.data(), D.rows(), D.cols()) = D;
+    dense_weights.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
+  }
   pairs.upload(nullptr, 0, GL_STATIC_DRAW);
   dense = true;
   weights_changed(nullptr);
-  weight_bytes = data.size() * sizeof(float);
+  weight_bytes = texels * sizeof(float);
 }
 
 void Renderer::Impl::bind_identity() {
@@ -138,7 +139,7 @@ void Renderer::set_weights(const WeightMatrix& W) {
   if (W.is_sparse())
     r.upload_sparse(W.sparse());
   else
-    r.upload_dense(W.dense());
+    r.upload_dense(W.dense_float());
   r.num_controls = static_cast<int>(W.cols());
   r.identity_bound = false;
   r.upload_controls(Eigen::MatrixXd::Zero(W.cols(), 3));

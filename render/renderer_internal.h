@@ -229,7 +229,7 @@ struct Renderer::Impl {
 
   // ---- deform_pass.cpp: W and C uploads, the W * C (+ O) transform-feedback pass ----
   void upload_sparse(const SparseRowMatrix& S);
-  void upload_dense(const Eigen::MatrixXd& D);
+  void upload_dense(const Eigen::Map<const Eigen::MatrixXf>& D);  // W's float copy, column-major
   void bind_identity();
   void weights_changed(const SparseRowMatrix* S);
   void upload_controls(const Eigen::MatrixXd& C);

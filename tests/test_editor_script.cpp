@@ -274,3 +274,43 @@ TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
   EXPECT_NE(r2.exit_code, 0);
   EXPECT_NE(r2.stderr_text.find("expected 'auto', 'exact' or 'fast'"), std::string::npos) << r2.stderr_text;
 }
+
+// The editor keeps W in single precision only (app/editor_binder.h); its export of a pose must still
+// be the CLI's one-shot `deform` of that pose (double precision, W never stored), up to float rounding
+// of the weights, relative to the mesh size.
+TEST_F(EditorScript, ExportEqualsTheCliDeformOfThePose) {
+  require_xvfb();
+  const std::string scene_path = cw::resource_path("assets/default_scene.json");
+  cw::Scene scene = cw::load_scene(scene_path);
+  ASSERT_TRUE(scene.has_cage());
+  ASSERT_GT(scene.mesh->V.rows(), 4 * 1024) << "the editor binds block by block: more than one block";
+  const double diagonal = cw::bbox_diagonal(scene.mesh->V);
+  const Eigen::RowVector3d drag(0.05 * diagonal, 0.1 * diagonal, -0.03 * diagonal);
+  const fs::path edited = dir / "edited.obj", posed = dir / "posed_cage.obj", cli = dir / "cli.obj";
+  std::ostringstream script;
+  script << std::setprecision(17) << "select 2 7\n"
+         << "drag " << drag.x() << " " << drag.y() << " " << drag.z() << "\n"
+         << "export " << edited.string() << "\nquit\n";
+  const EditorRun r = run_editor("\"" + scene_path + "\" --size 640x400 --script \"" +
+                                     write_script(script.str()).string() + "\"", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+
+  cw::Mesh cage = *scene.cage;
+  cage.V = scene.posed_cage;
+  cage.V.row(2) += drag;
+  cage.V.row(7) += drag;
+  cw::save_mesh(posed.string(), cage);
+  const std::string cmd = std::string("\"") + CAGEWARP_BINARY + "\" deform \"" + scene.mesh_file + "\" --cage \"" +
+                          scene.cage_file + "\" --pose \"" + posed.string() + "\" --coords mvc -o \"" + cli.string() +
+                          "\" > \"" + (dir / "cli.txt").string() + "\" 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << read_text(dir / "cli.txt");
+
+  const cw::Mesh from_editor = cw::load_mesh(edited.string()), from_cli = cw::load_mesh(cli.string());
+  ASSERT_EQ(from_editor.V.rows(), scene.mesh->V.rows());
+  ASSERT_EQ(from_cli.V.rows(), scene.mesh->V.rows());
+  EXPECT_LT((from_editor.V - from_cli.V).cwiseAbs().maxCoeff(), 2e-6 * diagonal);
+  // The drag shows: equal results are not two copies of the scene's own pose.
+  cw::bind_scene(scene);
+  const Eigen::MatrixXd before = scene.binding->deform(scene.posed_cage);
+  EXPECT_GT((from_cli.V - before).rowwise().norm().maxCoeff(), 0.3 * drag.norm());
+}
