@@ -30,7 +30,7 @@
 //   export-animation-skin K PATH  the cage-pose timeline as a skin with K = 4 or 8 fitted influences
 //   screenshot PATH             the whole window as PNG
 //   save-scene PATH
-//   wait N                      render N frames
+//   wait N                      render N frames (at most 100000)
 //   expect-selected N           fail unless exactly N handles are selected (for tests)
 //   check-gpu                   fail unless the GPU-deformed positions equal the CPU W*C (export)
 //   add-deformer TYPE [K=V ...] twist | taper | bend | lattice, appended to the stack (after the cage);
@@ -85,6 +85,8 @@
 //   select-linked | grow | shrink | select-invert   handle selection over the cage's polygon edges
 //   lock | unlock               lock the selected handles (they keep their positions through drags and
 //                               transforms, soft selection and mirror included) | unlock every handle
+//   hide | unhide               hide the selected handles (not drawn, picked or selected; they stay put
+//                               but still deform the mesh) | show every hidden one again, selected
 //   transform grab|rotate|scale the modal G / R / S transform, as the keys start it (mouse at the window
 //                               centre); then transform-axis x|y|z (X / Y / Z keys; twice = local),
 //                               transform-type NUMBER (typed digits), transform-mouse DX DY (the mouse

@@ -19,6 +19,15 @@
 namespace cw {
 
 std::string read_file_bytes(const std::string& path) {
+  // A name with a NUL byte would open a shorter path; a folder opens, but seeking to its end gives a
+  // size in the exabytes (found by fuzz_obj: `mtllib` followed by NUL bytes named the OBJ's folder).
+  if (path.find('\0') != std::string::npos) {
+    std::string shown;
+    for (char c : path) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
+    throw Error(shown, "file name contains a NUL byte");
+  }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "cannot read file: it is a folder");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, std::string("cannot open file: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);
@@ -279,7 +288,8 @@ class ObjParser {
 // existing file (names with spaces), else its blank-separated names.
 std::vector<std::string> library_files(std::string statement, const std::filesystem::path& folder) {
   std::replace(statement.begin(), statement.end(), '\\', '/');
-  if (std::filesystem::is_regular_file(folder / statement)) return {(folder / statement).lexically_normal().string()};
+  std::error_code ec;  // a name too long for the file system is just not a file here
+  if (std::filesystem::is_regular_file(folder / statement, ec)) return {(folder / statement).lexically_normal().string()};
   std::vector<std::string> files;
   std::istringstream names(statement);
   for (std::string name; names >> name;) files.push_back((folder / name).lexically_normal().string());
