@@ -996,12 +996,7 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     glm::vec2 from{float(n[0]), float(n[1])};
     glm::vec2 by{float(n[2]) - from.x, float(n[3]) - from.y};
     if (v == "drag-handle-gesture") {
-      const int i = int(n[0]);
-      if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
-      bool front = false;
-      const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
-      if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
-      from = {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
+      from = handle_press_point(int(n[0]));
       by = {float(n[1]), float(n[2])};
     }
     MouseEvent e;
@@ -1019,6 +1014,8 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     queue_mouse_event(e);
     settle_frames(1);  // all of it in one frame
     if (!mouse_events_.empty()) throw Error(v + ": the queued events were not handled");
+  } else if (v == "drag-handle-frames") {
+    drag_handle_frames(int(n[0]), glm::vec2(float(n[1]), float(n[2])), int(n[3]));
   } else if (v == "expect-selected") {
     if (scene_.selection.size() != size_t(n[0]))
       throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
@@ -1065,6 +1062,46 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     return false;
   }
   return true;
+}
+
+// Where a script's press on handle i lands: a pixel off the drawn centre, as a hand would.
+glm::vec2 Editor::handle_press_point(int i) const {
+  if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
+  bool front = false;
+  const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+  if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
+  return {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
+}
+
+// A mouse drag of handle i over `frames` frames, one move each (the drag frames a user sees), then the
+// release in a frame of its own. Prints the drag frames' median, min and max work time and the
+// release frame's, in ms.
+void Editor::drag_handle_frames(int i, glm::vec2 by, int frames) {
+  if (frames < 1) throw Error("drag-handle-frames: at least one frame");
+  MouseEvent e;
+  e.kind = MouseEvent::Kind::Press;
+  e.position = handle_press_point(i);
+  const glm::vec2 from = e.position;
+  queue_mouse_event(e);
+  settle_frames(1);
+  if (drag_ == Drag::None) throw Error("drag-handle-frames: the press on handle " + std::to_string(i) + " started no drag");
+  std::vector<double> ms;
+  e.kind = MouseEvent::Kind::Move;
+  for (int k = 1; k <= frames; ++k) {
+    e.position = from + by * (float(k) / float(frames));
+    queue_mouse_event(e);
+    settle_frames(1);
+    ms.push_back(last_frame_ms_);
+  }
+  e.kind = MouseEvent::Kind::Release;
+  queue_mouse_event(e);
+  settle_frames(1);
+  const double release_ms = last_frame_ms_;
+  std::sort(ms.begin(), ms.end());
+  const double median = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
+  std::printf("drag-frames-ms median %.3f min %.3f max %.3f release %.3f (%d frames)\n", median, ms.front(),
+              ms.back(), release_ms, frames);
+  std::fflush(stdout);
 }
 
 // Script verbs for the view and what it shows or writes: camera, frame-all, frame-selection, heatmap,

@@ -272,6 +272,8 @@ class Editor {
   bool previewing_cage() const {
     return cage_preview_ && cage_preview_->mesh == scene_.mesh && !skin_.present() && !comparing();
   }
+  glm::vec2 handle_press_point(int i) const;
+  void drag_handle_frames(int i, glm::vec2 by, int frames);
   void settle_frames(int frames);  // renders frames until no bind is pending (at least `frames`)
   Eigen::VectorXd falloff_values() const;  // the pending pick's falloff per vertex
   void draw_file_dialog();

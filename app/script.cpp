@@ -103,6 +103,7 @@ const std::map<std::string, Signature>& signatures() {
       {"expect-modified", {Args::Text, 0, 0, "expect-modified yes|no"}},
       {"mouse-gesture", {Args::Numbers, 4, 4, "mouse-gesture X0 Y0 X1 Y1 [shift|ctrl]"}},
       {"drag-handle-gesture", {Args::Numbers, 3, 3, "drag-handle-gesture I DX DY"}},
+      {"drag-handle-frames", {Args::Numbers, 4, 4, "drag-handle-frames I DX DY FRAMES"}},
       {"rotate", {Args::Numbers, 4, 4, "rotate AX AY AZ DEGREES"}},
       {"scale", {Args::Numbers, 1, 3, "scale S | scale SX SY SZ"}},
       {"soft-select", {Args::Text, 0, 0, "soft-select N K | soft-select off"}},
@@ -247,14 +248,15 @@ std::vector<ScriptCommand> parse_script_text(const std::string& text, const std:
                                     ((cmd.verb == "pose-joint" || cmd.verb == "pose-joint-euler" || cmd.verb == "drag-joint") && k == 0) ||
                                     (cmd.verb == "set-falloff" && k == 0) ||
                                     (cmd.verb == "expect-mirror-partners") ||
-                                    (cmd.verb == "drag-handle-gesture" && k == 0) ||
+                                    ((cmd.verb == "drag-handle-gesture" || cmd.verb == "drag-handle-frames") && k == 0) ||
+                                    (cmd.verb == "drag-handle-frames" && k == 3) ||
                                     (cmd.verb == "move-lattice-point" && k + 3 < args.size());
           if (integer_slot && (v != std::floor(v) || v < 0))
             throw usage("'" + args[k] + "' must be a non-negative integer");
           // Indices and counts become ints in the editor; a script cannot ask for more than it can hold.
           if (integer_slot && v > kMaxScriptInteger)
             throw usage("'" + args[k] + "' is too large (at most " + std::to_string(kMaxScriptInteger) + ")");
-          if (cmd.verb == "wait" && v > kMaxWaitFrames)
+          if ((cmd.verb == "wait" || (cmd.verb == "drag-handle-frames" && k == 3)) && v > kMaxWaitFrames)
             throw usage("'" + args[k] + "' frames: at most " + std::to_string(kMaxWaitFrames));
           if (cmd.verb == "generate-cage" && k == 1 && !(v >= 0 && v <= 1))
             throw usage("the offset is a fraction of the diagonal between 0 (automatic) and 1");

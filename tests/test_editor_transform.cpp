@@ -257,6 +257,40 @@ TEST_F(EditorTransform, PressMoveReleaseWithinOneFrameIsNotLost) {
   EXPECT_TRUE(saved_pose("undone.json") == rest) << "the gesture is one undo step";
 }
 
+// The same drag spread over frames, one move each (drag-handle-frames, the editor's drag-frame
+// measurement): it ends where the one-frame gesture ends, is one undo step, and reports the frames.
+TEST_F(EditorTransform, DragOverFramesEndsWhereTheGestureEnds) {
+  const std::string scene_path = cw::resource_path("assets/bar_scene.json");
+  const cw::Scene scene = cw::load_scene(scene_path);
+  const Eigen::MatrixXd& rest = scene.posed_cage;
+  Eigen::Index handle = 0;
+  rest.col(2).maxCoeff(&handle);
+  std::ostringstream s;
+  s << "camera 30 20\nframe-all\nselect-none\n"
+    << "drag-handle-gesture " << handle << " 60 -40\n" << save("gesture.json") << "undo\n"
+    << "drag-handle-frames " << handle << " 60 -40 5\nexpect-selected 1\n" << save("frames.json") << "check-gpu\n"
+    << "undo\n" << save("undone.json") << "quit\n";
+  const auto r = run(scene_path, s.str());
+  ASSERT_EQ(r.status, 0) << r.output;
+  const Eigen::MatrixXd moved = saved_pose("frames.json");
+  EXPECT_GT((moved.row(handle) - rest.row(handle)).norm(), 0.05) << "the drag moves the handle";
+  EXPECT_LT((moved - saved_pose("gesture.json")).cwiseAbs().maxCoeff(), 1e-6) << "the same end point";
+  EXPECT_TRUE(saved_pose("undone.json") == rest) << "the drag is one undo step";
+  double median = -1, lo = -1, hi = -1, release = -1;
+  int frames = 0;
+  const auto at = r.output.find("drag-frames-ms");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  ASSERT_EQ(std::sscanf(r.output.c_str() + at, "drag-frames-ms median %lf min %lf max %lf release %lf (%d frames)",
+                        &median, &lo, &hi, &release, &frames),
+            5)
+      << r.output;
+  EXPECT_EQ(frames, 5);
+  EXPECT_GT(lo, 0.0);
+  EXPECT_LE(lo, median);
+  EXPECT_LE(median, hi);
+  EXPECT_GT(release, 0.0);
+}
+
 // The same transform system on lattice points (the Points tool): a grab along Y by a typed 0.1 with
 // soft selection n = 1, k = 0 moves the picked point by 0.1 and its grid neighbours by S(1) = 1/2.
 TEST_F(EditorTransform, LatticePointsGrabWithSoftSelection) {
