@@ -689,7 +689,9 @@ void Editor::handle_viewport_input() {
       viewport_motion(e.position, &e);
     }
   }
-  if (drag_ != Drag::None && mouse_valid) viewport_motion(mouse, nullptr, io.MouseWheel);
+  // Scripts move the mouse by queued events only; the real cursor (wherever the window system has it)
+  // would pull a scripted drag back to it every frame.
+  if (drag_ != Drag::None && mouse_valid && !scripted_) viewport_motion(mouse, nullptr, io.MouseWheel);
   // A release the queue never saw (focus lost while dragging): end the drag where the cursor is.
   if (drag_ != Drag::None && !scripted_ && !ImGui::IsMouseDown(drag_button_)) {
     MouseEvent release;
@@ -1073,9 +1075,16 @@ glm::vec2 Editor::handle_press_point(int i) const {
   return {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
 }
 
+namespace {
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
 // A mouse drag of handle i over `frames` frames, one move each (the drag frames a user sees), then the
 // release in a frame of its own. Prints the drag frames' median, min and max work time and the
-// release frame's, in ms.
+// release frame's, in ms, then the median of each render pass (timed with glFinish around each).
 void Editor::drag_handle_frames(int i, glm::vec2 by, int frames) {
   if (frames < 1) throw Error("drag-handle-frames: at least one frame");
   MouseEvent e;
@@ -1085,22 +1094,30 @@ void Editor::drag_handle_frames(int i, glm::vec2 by, int frames) {
   queue_mouse_event(e);
   settle_frames(1);
   if (drag_ == Drag::None) throw Error("drag-handle-frames: the press on handle " + std::to_string(i) + " started no drag");
-  std::vector<double> ms;
+  std::vector<double> ms, deform, normals, mesh, overlays;
+  int moved = 0;  // frames whose move changed the pose
+  renderer_.set_pass_timing(true);
   e.kind = MouseEvent::Kind::Move;
   for (int k = 1; k <= frames; ++k) {
     e.position = from + by * (float(k) / float(frames));
     queue_mouse_event(e);
+    const Eigen::MatrixXd before = scene_.posed_cage;
     settle_frames(1);
+    moved += scene_.posed_cage != before;
     ms.push_back(last_frame_ms_);
+    const PassTimes& t = renderer_.last_pass_times();
+    deform.push_back(t.deform_ms), normals.push_back(t.normals_ms), mesh.push_back(t.mesh_ms);
+    overlays.push_back(t.overlays_ms);
   }
+  renderer_.set_pass_timing(false);
   e.kind = MouseEvent::Kind::Release;
   queue_mouse_event(e);
   settle_frames(1);
   const double release_ms = last_frame_ms_;
-  std::sort(ms.begin(), ms.end());
-  const double median = ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
-  std::printf("drag-frames-ms median %.3f min %.3f max %.3f release %.3f (%d frames)\n", median, ms.front(),
-              ms.back(), release_ms, frames);
+  std::printf("drag-frames-ms median %.3f min %.3f max %.3f release %.3f (%d frames, %d moved); passes: deform %.3f "
+              "normals %.3f mesh %.3f overlays %.3f\n",
+              median_of(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
+              release_ms, frames, moved, median_of(deform), median_of(normals), median_of(mesh), median_of(overlays));
   std::fflush(stdout);
 }
 

@@ -72,8 +72,9 @@
 //                               queued as GLFW delivers them and handled within one frame (window pixels)
 //   drag-handle-gesture I DX DY the same from where handle I is drawn, by (DX, DY) pixels
 //   drag-handle-frames I DX DY N  press on handle I, move by (DX, DY) pixels over N frames (one move
-//                               each), release; prints "drag-frames-ms median M min A max B release R"
-//                               (each frame's work time; for measurements)
+//                               each), release; prints "drag-frames-ms median M min A max B release R
+//                               (N frames, K moved); passes: deform D normals N mesh M overlays O" (work
+//                               times in ms, passes timed with glFinish; K = frames that moved the handle)
 //   print-frame-ms              prints the last frame's work time ("frame-ms T")
 //   rotate AX AY AZ DEG         turn the selection (Cage tool: handles; Points tool: the point) about its
 //                               centroid (or the active point, `pivot active`) around the world axis

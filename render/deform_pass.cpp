@@ -26,28 +26,45 @@ std::vector<float> to_float4_rows(const Eigen::MatrixXd& M) {
 // ---- W ---------------------------------------------------------------------------------------------
 
 // Sparse W as RGBA32F texels of two (control index, weight) pairs each: one fetch per two weights.
-// A row with an odd count is padded with (0, 0), which adds nothing. Spans count texels.
+// A row with an odd count is padded with (0, 0), which adds nothing. Spans count texels. The pairs go
+// up in slices of rows, so the only full-size copy is the GL buffer's (1.46M rows of top-16: 187 MB).
 void Renderer::Impl::upload_sparse(const SparseRowMatrix& S) {
   std::vector<GLint> spans(static_cast<size_t>(S.rows()) * 2);
-  std::vector<float> data;
-  data.reserve(static_cast<size_t>(S.nonZeros()) * 2 + static_cast<size_t>(S.rows()) * 2);
+  std::size_t texels = 0;
   for (Eigen::Index i = 0; i < S.rows(); ++i) {
-    spans[static_cast<size_t>(i) * 2] = static_cast<GLint>(data.size() / 4);
-    for (SparseRowMatrix::InnerIterator it(S, i); it; ++it) {
-      data.push_back(static_cast<float>(it.col()));  // exact below 2^24 controls (checked)
-      data.push_back(static_cast<float>(it.value()));
-    }
-    if (data.size() % 4 != 0) data.insert(data.end(), {0.0f, 0.0f});
-    spans[static_cast<size_t>(i) * 2 + 1] = static_cast<GLint>(data.size() / 4) - spans[static_cast<size_t>(i) * 2];
+    spans[static_cast<size_t>(i) * 2] = static_cast<GLint>(texels);
+    const std::size_t row_texels = (static_cast<std::size_t>(S.outerIndexPtr()[i + 1] - S.outerIndexPtr()[i]) + 1) / 2;
+    spans[static_cast<size_t>(i) * 2 + 1] = static_cast<GLint>(row_texels);
+    texels += row_texels;
   }
-  check_texture_buffer_size(data.size() / 4, "sparse weight matrix");
+  check_texture_buffer_size(texels, "sparse weight matrix");
   glBindBuffer(GL_ARRAY_BUFFER, span_buffer);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(spans.size() * sizeof(GLint)), spans.data(), GL_STATIC_DRAW);
-  pairs.upload(data.data(), data.size() * sizeof(float), GL_STATIC_DRAW);
+  pairs.upload(nullptr, texels * 4 * sizeof(float), GL_STATIC_DRAW);
+  constexpr std::size_t kSliceTexels = 1 << 16;  // 1 MiB of pairs per glBufferSubData
+  std::vector<float> slice;
+  slice.reserve(4 * kSliceTexels + 64);
+  std::size_t slice_start = 0;  // texel offset of slice[0]
+  const auto flush = [&] {
+    if (slice.empty()) return;
+    glBufferSubData(GL_TEXTURE_BUFFER, static_cast<GLintptr>(slice_start * 4 * sizeof(float)),
+                    static_cast<GLsizeiptr>(slice.size() * sizeof(float)), slice.data());
+    slice_start += slice.size() / 4;
+    slice.clear();
+  };
+  for (Eigen::Index i = 0; i < S.rows(); ++i) {
+    for (SparseRowMatrix::InnerIterator it(S, i); it; ++it) {
+      slice.push_back(static_cast<float>(it.col()));  // exact below 2^24 controls (checked)
+      slice.push_back(static_cast<float>(it.value()));
+    }
+    if (slice.size() % 4 != 0) slice.insert(slice.end(), {0.0f, 0.0f});
+    if (slice.size() >= 4 * kSliceTexels) flush();
+  }
+  flush();
   dense_weights.upload(nullptr, 0, GL_STATIC_DRAW);
   dense = false;
   weights_changed(&S);
-  weight_bytes = spans.size() * sizeof(GLint) + data.size() * sizeof(float);
+  weight_bytes = spans.size() * sizeof(GLint) + texels * 4 * sizeof(float);
 }
 
 void Renderer::Impl::upload_dense(const Eigen::Map<const Eigen::MatrixXf>& D) {

@@ -276,15 +276,18 @@ TEST_F(EditorTransform, DragOverFramesEndsWhereTheGestureEnds) {
   EXPECT_GT((moved.row(handle) - rest.row(handle)).norm(), 0.05) << "the drag moves the handle";
   EXPECT_LT((moved - saved_pose("gesture.json")).cwiseAbs().maxCoeff(), 1e-6) << "the same end point";
   EXPECT_TRUE(saved_pose("undone.json") == rest) << "the drag is one undo step";
-  double median = -1, lo = -1, hi = -1, release = -1;
-  int frames = 0;
+  double median = -1, lo = -1, hi = -1, release = -1, deform = -1;
+  int frames = 0, moving_frames = 0;
   const auto at = r.output.find("drag-frames-ms");
   ASSERT_NE(at, std::string::npos) << r.output;
-  ASSERT_EQ(std::sscanf(r.output.c_str() + at, "drag-frames-ms median %lf min %lf max %lf release %lf (%d frames)",
-                        &median, &lo, &hi, &release, &frames),
-            5)
+  ASSERT_EQ(std::sscanf(r.output.c_str() + at,
+                        "drag-frames-ms median %lf min %lf max %lf release %lf (%d frames, %d moved); passes: deform %lf",
+                        &median, &lo, &hi, &release, &frames, &moving_frames, &deform),
+            7)
       << r.output;
   EXPECT_EQ(frames, 5);
+  EXPECT_EQ(moving_frames, 5) << "every frame's move drags the handle further";
+  EXPECT_GT(deform, 0.0) << "and the mesh is deformed again in the drag frames";
   EXPECT_GT(lo, 0.0);
   EXPECT_LE(lo, median);
   EXPECT_LE(median, hi);

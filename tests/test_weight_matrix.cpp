@@ -123,6 +123,43 @@ TEST(WeightMatrix, TopKKeepsLargestAndRenormalises) {
   }
 }
 
+// Rows with fewer nonzero weights than K (none at all, too) keep what they have: the result's rows are
+// closed up in its compressed storage, columns increasing within each row, on the threaded path.
+TEST(WeightMatrix, TopKRowsWithFewerThanKWeights) {
+  const int rows = 8000, cols = 40, K = 6;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> count(0, K + 2), column(0, cols - 1);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  MatrixXd Wd = MatrixXd::Zero(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int k = count(rng); k > 0; --k) Wd(i, column(rng)) = value(rng);
+  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(Wd);
+  const cw::WeightMatrix sparse = cw::WeightMatrix::from_sparse(Wd.sparseView());
+  for (const cw::WeightMatrix* W : {&dense, &sparse}) {
+    const cw::WeightMatrix T = W->top_k(K, false);
+    ASSERT_TRUE(T.is_sparse());
+    const MatrixXd got = T.to_dense();
+    long long nonzeros = 0;
+    for (int i = 0; i < rows; ++i) {
+      std::vector<int> order(cols);
+      for (int j = 0; j < cols; ++j) order[j] = j;
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
+      Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(cols);
+      for (int k = 0, kept = 0; k < cols && kept < K; ++k)
+        if (Wd(i, order[k]) != 0.0) expect(order[k]) = Wd(i, order[k]), ++kept, ++nonzeros;
+      ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
+      int previous = -1;
+      for (cw::SparseRowMatrix::InnerIterator it(T.sparse(), i); it; ++it) {
+        ASSERT_GT(it.col(), previous) << "row " << i;
+        previous = static_cast<int>(it.col());
+      }
+    }
+    EXPECT_EQ(T.sparse().nonZeros(), nonzeros);
+    const MatrixXd C = MatrixXd::Random(cols, 3);
+    EXPECT_LT((T.apply(C) - got * C).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
 // Ties: magnitudes from a few levels (and both signs), so many rows have ties at the K-th largest;
 // the lowest columns win them. Big enough for the multithreaded path, dense and sparse input.
 TEST(WeightMatrix, TopKBreaksTiesByColumnOnEveryThreadSplit) {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -266,10 +267,16 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
   if (K >= cols()) return *this;
   const Eigen::Index n = rows(), nc = cols();
   const Eigen::Index affine = affine_cols < 0 ? nc : std::min(affine_cols, nc);
-  // Rows are independent: each fills its K slots, in parallel; the matrix is assembled after.
-  std::vector<int> kept_cols(static_cast<size_t>(n) * K);
-  std::vector<double> kept_values(static_cast<size_t>(n) * K);
+  // Rows are independent: each writes its kept weights straight into K slots of the result's
+  // compressed storage, in parallel; rows that keep fewer are closed up after. No triplets or
+  // per-row copies: the result is the only allocation that grows with the matrix.
+  if (static_cast<double>(n) * K > static_cast<double>(std::numeric_limits<int>::max()))
+    throw Error("top-K: " + std::to_string(n) + " rows x " + std::to_string(K) + " weights exceed the sparse index range");
+  SparseRowMatrix S(n, nc);
+  S.resizeNonZeros(n * K);
   std::vector<int> kept_count(static_cast<size_t>(n));
+  int* const kept_cols = S.innerIndexPtr();
+  double* const kept_values = S.valuePtr();
   struct Entry {
     double magnitude, value;
     Eigen::Index col;
@@ -331,6 +338,7 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
       double scale = 1.0;
       if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
         scale = affine_sum / kept_affine;
+      std::sort(heap.begin(), heap.end(), [](const Entry& a, const Entry& b) { return a.col < b.col; });
       const size_t slot = static_cast<size_t>(i) * K;
       for (size_t k = 0; k < heap.size(); ++k) {
         kept_cols[slot + k] = static_cast<int>(heap[k].col);
@@ -339,15 +347,21 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
       kept_count[static_cast<size_t>(i)] = static_cast<int>(heap.size());
     }
   });
-  std::vector<Eigen::Triplet<double>> kept;
-  kept.reserve(static_cast<size_t>(n) * K);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (int k = 0; k < kept_count[static_cast<size_t>(i)]; ++k) {
-      const size_t slot = static_cast<size_t>(i) * K + static_cast<size_t>(k);
-      kept.emplace_back(static_cast<int>(i), kept_cols[slot], kept_values[slot]);
+  // Close up the rows in place (each moves down, never past a row not yet moved).
+  int* const outer = S.outerIndexPtr();
+  Eigen::Index filled = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const size_t slot = static_cast<size_t>(i) * K;
+    const int count = kept_count[static_cast<size_t>(i)];
+    outer[i] = static_cast<int>(filled);
+    if (static_cast<size_t>(filled) != slot) {
+      std::copy(kept_cols + slot, kept_cols + slot + count, kept_cols + filled);
+      std::copy(kept_values + slot, kept_values + slot + count, kept_values + filled);
     }
-  SparseRowMatrix S(n, nc);
-  S.setFromTriplets(kept.begin(), kept.end());
+    filled += count;
+  }
+  outer[n] = static_cast<int>(filled);
+  S.resizeNonZeros(filled);
   return from_sparse(std::move(S));
 }
 
