@@ -98,36 +98,24 @@ TEST_F(RenderGpu, DenseWeightsMatchCpu) {
   EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C2)), 1e-5);
 }
 
+// The big sphere's W (22k rows of up to 12 texels) is more than one upload slice (65,536 texels):
+// the slices must land at their offsets.
 TEST_F(RenderGpu, SparseTopKWeightsMatchCpu) {
-  const cw::Mesh m = uv_sphere(10, 16, 1.0);
-  const int controls = 50;
-  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 4));
-  const Eigen::MatrixXd C = random_controls(controls, 5);
-  cw::Renderer r;
-  r.set_mesh(m);
-  for (int K : {1, 4, 16, 24}) {
-    const cw::WeightMatrix W = dense.top_k(K);
-    ASSERT_TRUE(W.is_sparse());
-    r.set_weights(W);
-    r.set_controls(C);
-    EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5) << "K = " << K;
+  for (const cw::Mesh& m : {uv_sphere(10, 16, 1.0), uv_sphere(150, 150, 1.0)}) {
+    const int controls = 50;
+    const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 4));
+    const Eigen::MatrixXd C = random_controls(controls, 5);
+    cw::Renderer r;
+    r.set_mesh(m);
+    for (int K : {1, 4, 15, 24}) {
+      const cw::WeightMatrix W = dense.top_k(K);
+      ASSERT_TRUE(W.is_sparse());
+      r.set_weights(W);
+      r.set_controls(C);
+      EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5)
+          << "K = " << K << ", " << m.num_vertices() << " vertices";
+    }
   }
-}
-
-// A sparse W bigger than one upload slice (65,536 texels): 22k rows of 15 pairs (8 texels each, the
-// last padded) go up in several slices, each at its offset.
-TEST_F(RenderGpu, SparseWeightsUploadedInSlicesMatchCpu) {
-  const cw::Mesh m = uv_sphere(150, 150, 1.0);
-  ASSERT_GT(m.num_vertices() * 8, 2 * 65536);
-  const int controls = 40;
-  const cw::WeightMatrix W =
-      cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 8)).top_k(15);
-  const Eigen::MatrixXd C = random_controls(controls, 9);
-  cw::Renderer r;
-  r.set_mesh(m);
-  r.set_weights(W);
-  r.set_controls(C);
-  EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5);
 }
 
 // Rows of 0 to 5 weights (odd counts are padded on the GPU with (0, 0) pairs), and the heatmap

@@ -123,6 +123,18 @@ TEST(WeightMatrix, TopKKeepsLargestAndRenormalises) {
   }
 }
 
+// Row i of W's top-K without renormalisation, written out: the K largest nonzero |w|, the lower
+// column first among equal magnitudes.
+Eigen::RowVectorXd expected_top_k_row(const MatrixXd& Wd, int i, int K) {
+  std::vector<int> order(static_cast<size_t>(Wd.cols()));
+  for (int j = 0; j < Wd.cols(); ++j) order[static_cast<size_t>(j)] = j;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
+  Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(Wd.cols());
+  for (int k = 0, kept = 0; k < Wd.cols() && kept < K; ++k)
+    if (Wd(i, order[static_cast<size_t>(k)]) != 0.0) expect(order[static_cast<size_t>(k)]) = Wd(i, order[static_cast<size_t>(k)]), ++kept;
+  return expect;
+}
+
 // Rows with fewer nonzero weights than K (none at all, too) keep what they have: the result's rows are
 // closed up in its compressed storage, columns increasing within each row, on the threaded path.
 TEST(WeightMatrix, TopKRowsWithFewerThanKWeights) {
@@ -141,12 +153,8 @@ TEST(WeightMatrix, TopKRowsWithFewerThanKWeights) {
     const MatrixXd got = T.to_dense();
     long long nonzeros = 0;
     for (int i = 0; i < rows; ++i) {
-      std::vector<int> order(cols);
-      for (int j = 0; j < cols; ++j) order[j] = j;
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
-      Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(cols);
-      for (int k = 0, kept = 0; k < cols && kept < K; ++k)
-        if (Wd(i, order[k]) != 0.0) expect(order[k]) = Wd(i, order[k]), ++kept, ++nonzeros;
+      const Eigen::RowVectorXd expect = expected_top_k_row(Wd, i, K);
+      nonzeros += (expect.array() != 0.0).count();
       ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
       int previous = -1;
       for (cw::SparseRowMatrix::InnerIterator it(T.sparse(), i); it; ++it) {
@@ -174,13 +182,7 @@ TEST(WeightMatrix, TopKBreaksTiesByColumnOnEveryThreadSplit) {
   for (const cw::WeightMatrix* W : {&dense, &sparse}) {
     const MatrixXd got = W->top_k(K, false).to_dense();
     for (int i = 0; i < rows; ++i) {
-      std::vector<int> order(cols);
-      for (int j = 0; j < cols; ++j) order[j] = j;
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
-      Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(cols);
-      for (int k = 0, kept = 0; k < cols && kept < K; ++k)
-        if (Wd(i, order[k]) != 0.0) expect(order[k]) = Wd(i, order[k]), ++kept;
-      ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
+      ASSERT_EQ(got.row(i), expected_top_k_row(Wd, i, K)) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
     }
   }
 }
