@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <vector>
@@ -133,6 +134,21 @@ Eigen::RowVectorXd expected_top_k_row(const MatrixXd& Wd, int i, int K) {
   for (int k = 0, kept = 0; k < Wd.cols() && kept < K; ++k)
     if (Wd(i, order[static_cast<size_t>(k)]) != 0.0) expect(order[static_cast<size_t>(k)]) = Wd(i, order[static_cast<size_t>(k)]), ++kept;
   return expect;
+}
+
+// A moved sparse W keeps its arrays: no copy of the weights on the editor's way from top_k to the
+// renderer (Eigen 3.4's SparseMatrix would copy on move).
+TEST(WeightMatrix, SparseWeightsMoveWithoutCopying) {
+  cw::WeightMatrix W = cw::WeightMatrix::from_sparse(MatrixXd::Random(50, 8).sparseView());
+  const double* values = W.sparse().valuePtr();
+  const cw::WeightMatrix moved(std::move(W));
+  EXPECT_EQ(moved.sparse().valuePtr(), values);
+  cw::WeightMatrix assigned;
+  assigned = cw::WeightMatrix(moved.top_k(3));
+  const double* kept = assigned.sparse().valuePtr();
+  const auto shared = std::make_shared<const cw::WeightMatrix>(std::move(assigned));
+  EXPECT_EQ(shared->sparse().valuePtr(), kept);
+  EXPECT_EQ(shared->to_dense(), moved.top_k(3).to_dense());
 }
 
 // Rows with fewer nonzero weights than K (none at all, too) keep what they have: the result's rows are

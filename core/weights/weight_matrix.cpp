@@ -249,10 +249,21 @@ Eigen::VectorXd WeightMatrix::column(Eigen::Index j) const {
   return dense_float().col(j).cast<double>();
 }
 
+WeightMatrix& WeightMatrix::operator=(WeightMatrix&& other) noexcept {
+  sparse_ = other.sparse_;
+  rows_ = other.rows_;
+  cols_ = other.cols_;
+  D_ = std::move(other.D_);
+  S_.swap(other.S_);
+  Df_ = std::move(other.Df_);
+  row_sums_ = std::move(other.row_sums_);
+  return *this;
+}
+
 WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
   WeightMatrix m;
   m.sparse_ = true;
-  m.S_ = std::move(W);
+  m.S_.swap(W);  // Eigen 3.4's sparse move assignment copies; swap hands the arrays over
   m.S_.makeCompressed();
   return m;
 }
@@ -362,7 +373,10 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
   }
   outer[n] = static_cast<int>(filled);
   S.resizeNonZeros(filled);
-  return from_sparse(std::move(S));
+  WeightMatrix m;
+  m.sparse_ = true;
+  m.S_.swap(S);
+  return m;
 }
 
 void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {

@@ -16,6 +16,11 @@ using SparseRowMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 class WeightMatrix {
  public:
   WeightMatrix() = default;
+  WeightMatrix(const WeightMatrix&) = default;
+  WeightMatrix& operator=(const WeightMatrix&) = default;
+  // Moves hand the sparse arrays over (Eigen 3.4's SparseMatrix has no move: it would copy them).
+  WeightMatrix(WeightMatrix&& other) noexcept { *this = std::move(other); }
+  WeightMatrix& operator=(WeightMatrix&& other) noexcept;
   static WeightMatrix from_dense(Eigen::MatrixXd W);
   // Dense W written by the caller in row blocks: fill(begin, end, W) writes rows [begin, end) of every
   // column of the column-major rows x cols W (leading dimension `rows`). Blocks run on `threads`
