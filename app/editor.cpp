@@ -655,7 +655,7 @@ void Editor::sync_heatmap(bool usable, bool use_stack, bool skinned) {
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
     if (column >= 0 && drag_weights_ && shown_binding_ && !use_stack && !skinned) {
       // The GPU holds truncated weights: show the binding's own column.
-      const Eigen::VectorXd values = shown_binding_->W.dense().col(column);
+      const Eigen::VectorXd values = shown_binding_->W.column(column);
       renderer_.set_heatmap_values(values, std::min(0.0, values.minCoeff()), values.maxCoeff());
     } else {
       renderer_.set_heatmap_column(column);
@@ -693,7 +693,9 @@ void Editor::handle_viewport_input() {
       viewport_motion(e.position, &e);
     }
   }
-  if (drag_ != Drag::None && mouse_valid) viewport_motion(mouse, nullptr, io.MouseWheel);
+  // Scripts move the mouse by queued events only; the real cursor (wherever the window system has it)
+  // would pull a scripted drag back to it every frame.
+  if (drag_ != Drag::None && mouse_valid && !scripted_) viewport_motion(mouse, nullptr, io.MouseWheel);
   // A release the queue never saw (focus lost while dragging): end the drag where the cursor is.
   if (drag_ != Drag::None && !scripted_ && !ImGui::IsMouseDown(drag_button_)) {
     MouseEvent release;
@@ -892,6 +894,7 @@ void Editor::frame() {
   // Work time of a frame (not the idle wait between frames), smoothed for the status bar.
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count();
   frame_ms_ = frame_ms_ == 0.0 ? ms : 0.9 * frame_ms_ + 0.1 * ms;
+  last_frame_ms_ = ms;
 }
 
 void Editor::capture_screenshot(int fb_width, int fb_height) {
@@ -946,6 +949,9 @@ int Editor::run_script(const std::vector<ScriptCommand>& commands, const std::st
         throw Error(v + ": a transform is running (transform-confirm or transform-cancel first)");
       if (v == "wait") {
         settle_frames(int(c.numbers[0]));
+      } else if (v == "print-frame-ms") {  // the last frame's work time, for measurements
+        std::printf("frame-ms %.3f\n", last_frame_ms_);
+        std::fflush(stdout);
       } else if (v == "add-deformer" || v == "set-param" || v == "toggle-deformer" || v == "move-deformer" ||
                  v == "remove-deformer" || v == "expect-deformers" || v == "tool" || v == "pick" ||
                  v == "pick-at" || v == "pull" || v == "set-falloff" || v == "falloff-euclidean" ||
@@ -996,12 +1002,7 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     glm::vec2 from{float(n[0]), float(n[1])};
     glm::vec2 by{float(n[2]) - from.x, float(n[3]) - from.y};
     if (v == "drag-handle-gesture") {
-      const int i = int(n[0]);
-      if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
-      bool front = false;
-      const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
-      if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
-      from = {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
+      from = handle_press_point(int(n[0]));
       by = {float(n[1]), float(n[2])};
     }
     MouseEvent e;
@@ -1019,6 +1020,8 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     queue_mouse_event(e);
     settle_frames(1);  // all of it in one frame
     if (!mouse_events_.empty()) throw Error(v + ": the queued events were not handled");
+  } else if (v == "drag-handle-frames") {
+    drag_handle_frames(int(n[0]), glm::vec2(float(n[1]), float(n[2])), int(n[3]));
   } else if (v == "expect-selected") {
     if (scene_.selection.size() != size_t(n[0]))
       throw Error("expected " + std::to_string(int(n[0])) + " selected handles, have " +
@@ -1070,6 +1073,61 @@ bool Editor::run_scene_script_command(const ScriptCommand& c) {
     return false;
   }
   return true;
+}
+
+// Where a script's press on handle i lands: a pixel off the drawn centre, as a hand would.
+glm::vec2 Editor::handle_press_point(int i) const {
+  if (i >= scene_.cage_vertex_count()) throw Error("cage vertex " + std::to_string(i) + " does not exist");
+  bool front = false;
+  const glm::vec3 s = camera_.project(to_glm(scene_.posed_cage.row(i).transpose()), view_w_, view_h_, &front);
+  if (!front) throw Error("handle " + std::to_string(i) + " is behind the camera");
+  return {s.x + view_x_ + 1.0f, s.y + view_y_ - 1.0f};
+}
+
+namespace {
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+// A mouse drag of handle i over `frames` frames, one move each (the drag frames a user sees), then the
+// release in a frame of its own. Prints the drag frames' median, min and max work time and the
+// release frame's, in ms, then the median of each render pass (timed with glFinish around each).
+void Editor::drag_handle_frames(int i, glm::vec2 by, int frames) {
+  if (frames < 1) throw Error("drag-handle-frames: at least one frame");
+  MouseEvent e;
+  e.kind = MouseEvent::Kind::Press;
+  e.position = handle_press_point(i);
+  const glm::vec2 from = e.position;
+  queue_mouse_event(e);
+  settle_frames(1);
+  if (drag_ == Drag::None) throw Error("drag-handle-frames: the press on handle " + std::to_string(i) + " started no drag");
+  std::vector<double> ms, deform, normals, mesh, overlays;
+  int moved = 0;  // frames whose move changed the pose
+  renderer_.set_pass_timing(true);
+  e.kind = MouseEvent::Kind::Move;
+  for (int k = 1; k <= frames; ++k) {
+    e.position = from + by * (float(k) / float(frames));
+    queue_mouse_event(e);
+    const Eigen::MatrixXd before = scene_.posed_cage;
+    settle_frames(1);
+    moved += scene_.posed_cage != before;
+    ms.push_back(last_frame_ms_);
+    const PassTimes& t = renderer_.last_pass_times();
+    deform.push_back(t.deform_ms), normals.push_back(t.normals_ms), mesh.push_back(t.mesh_ms);
+    overlays.push_back(t.overlays_ms);
+  }
+  renderer_.set_pass_timing(false);
+  e.kind = MouseEvent::Kind::Release;
+  queue_mouse_event(e);
+  settle_frames(1);
+  const double release_ms = last_frame_ms_;
+  std::printf("drag-frames-ms median %.3f min %.3f max %.3f release %.3f (%d frames, %d moved); passes: deform %.3f "
+              "normals %.3f mesh %.3f overlays %.3f\n",
+              median_of(ms), *std::min_element(ms.begin(), ms.end()), *std::max_element(ms.begin(), ms.end()),
+              release_ms, frames, moved, median_of(deform), median_of(normals), median_of(mesh), median_of(overlays));
+  std::fflush(stdout);
 }
 
 // Script verbs for the view and what it shows or writes: camera, frame-all, frame-selection, heatmap,

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <thread>
 
@@ -140,33 +141,45 @@ void set_simd_baseline_only(bool baseline_only) { g_baseline_only = baseline_onl
 void WeightMatrix::allocate_dense_copies() {
   // Uninitialised: the threads of copy_dense_rows do the first touch, on huge pages where possible
   // (a 100k x 129 float copy is ~13k page faults in 4 KiB pages).
-  Df_.resize(D_.size());
+  Df_.resize(rows_ * cols_);
   advise_huge_pages(Df_.data(), static_cast<std::size_t>(Df_.size()) * sizeof(float));
-  row_sums_.resize(D_.rows());
+  row_sums_.resize(rows_);
 }
 
-void WeightMatrix::copy_dense_rows(Eigen::Index b, Eigen::Index e) {
-  const Eigen::Index rows = D_.rows(), cols = D_.cols(), block = copy_block_rows(cols);
+void WeightMatrix::copy_dense_rows(const double* src, Eigen::Index ld, Eigen::Index b, Eigen::Index e) {
+  const Eigen::Index block = copy_block_rows(cols_);
   for (Eigen::Index b0 = b; b0 < e; b0 += block) {
     const Eigen::Index len = std::min(block, e - b0);
-    for (Eigen::Index j = 0; j < cols; ++j) {
-      const double* src = D_.data() + j * rows + b0;
-      float* dst = Df_.data() + j * rows + b0;
-      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(src[i]);
+    const double* first = src + (b0 - b);
+    for (Eigen::Index j = 0; j < cols_; ++j) {
+      const double* from = first + j * ld;
+      float* dst = Df_.data() + j * rows_ + b0;
+      for (Eigen::Index i = 0; i < len; ++i) dst[i] = static_cast<float>(from[i]);
     }
-    row_sums_.segment(b0, len) = D_.middleRows(b0, len).rowwise().sum();
+    // Left to right along each row, whatever the block: the same sums for every way W is built.
+    double* sums = row_sums_.data() + b0;
+    std::fill(sums, sums + len, 0.0);
+    for (Eigen::Index j = 0; j < cols_; ++j)
+      for (Eigen::Index i = 0; i < len; ++i) sums[i] += first[j * ld + i];
   }
+}
+
+Eigen::MatrixXd WeightMatrix::float_rows(Eigen::Index b, Eigen::Index e) const {
+  return dense_float().middleRows(b, e - b).cast<double>();
 }
 
 WeightMatrix WeightMatrix::from_dense(Eigen::MatrixXd W) {
   WeightMatrix m;
   m.sparse_ = false;
+  m.rows_ = W.rows();
+  m.cols_ = W.cols();
   m.D_ = std::move(W);
   // Float copy and row sums over row blocks in parallel, one read of W: for a 100k x 129 matrix this
   // pass is as costly as many binds themselves, mostly first-touch page faults on the float copy.
   m.allocate_dense_copies();
-  split_rows(m.D_.rows(), static_cast<double>(m.D_.size()),
-             [&m](Eigen::Index b, Eigen::Index e) { m.copy_dense_rows(b, e); });
+  split_rows(m.rows_, static_cast<double>(m.D_.size()), [&m](Eigen::Index b, Eigen::Index e) {
+    m.copy_dense_rows(m.D_.data() + b, m.rows_, b, e);
+  });
   return m;
 }
 
@@ -178,6 +191,8 @@ WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols,
   if (threads < 0) throw Error("weight matrix: threads must be 0 (all hardware threads) or positive");
   WeightMatrix m;
   m.sparse_ = false;
+  m.rows_ = rows;
+  m.cols_ = cols;
   m.D_.resize(rows, cols);  // uninitialised; fill does the first touch
   advise_huge_pages(m.D_.data(), static_cast<std::size_t>(m.D_.size()) * sizeof(double));
   m.allocate_dense_copies();
@@ -188,32 +203,91 @@ WeightMatrix WeightMatrix::from_dense_rows(Eigen::Index rows, Eigen::Index cols,
         for (Eigen::Index b0 = b; b0 < e; b0 += block) {
           const Eigen::Index e0 = std::min(e, b0 + block);
           fill(b0, e0, m.D_.data());
-          m.copy_dense_rows(b0, e0);
+          m.copy_dense_rows(m.D_.data() + b0, m.rows_, b0, e0);
         }
       },
       threads);
   return m;
 }
 
+WeightMatrix WeightMatrix::single_precision_from_blocks(Eigen::Index rows, Eigen::Index cols,
+                                                        const DenseRowBlock& block, Eigen::Index block_rows,
+                                                        int threads, const std::function<bool(double)>& progress) {
+  if (rows < 0 || cols < 0)
+    throw Error("weight matrix: negative size " + std::to_string(rows) + " x " + std::to_string(cols));
+  if (!block) throw Error("weight matrix: no function for the dense row blocks");
+  if (block_rows < 1) throw Error("weight matrix: row blocks need at least one row");
+  WeightMatrix m;
+  m.sparse_ = false;
+  m.rows_ = rows;
+  m.cols_ = cols;
+  m.allocate_dense_copies();
+  parallel_chunks(rows, threads, block_rows, progress, [&](long long b, long long e, int) {
+    const Eigen::MatrixXd B = block(b, e);
+    if (B.rows() != e - b || B.cols() != cols)
+      throw Error("weight matrix: a row block is " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) +
+                  ", expected " + std::to_string(e - b) + " x " + std::to_string(cols));
+    m.copy_dense_rows(B.data(), B.rows(), b, e);
+  });
+  return m;
+}
+
+WeightMatrix WeightMatrix::single_precision() const {
+  if (sparse_ || is_single_precision()) return *this;
+  WeightMatrix m;
+  m.rows_ = rows_;
+  m.cols_ = cols_;
+  m.Df_ = Df_;
+  m.row_sums_ = row_sums_;
+  return m;
+}
+
+Eigen::VectorXd WeightMatrix::column(Eigen::Index j) const {
+  if (j < 0 || j >= cols()) throw Error("weight matrix: no column " + std::to_string(j));
+  if (sparse_) return Eigen::VectorXd(S_.col(j));
+  if (D_.size()) return D_.col(j);
+  return dense_float().col(j).cast<double>();
+}
+
+WeightMatrix& WeightMatrix::operator=(WeightMatrix&& other) noexcept {
+  sparse_ = other.sparse_;
+  rows_ = other.rows_;
+  cols_ = other.cols_;
+  D_ = std::move(other.D_);
+  S_.swap(other.S_);
+  Df_ = std::move(other.Df_);
+  row_sums_ = std::move(other.row_sums_);
+  return *this;
+}
+
 WeightMatrix WeightMatrix::from_sparse(SparseRowMatrix W) {
   WeightMatrix m;
   m.sparse_ = true;
-  m.S_ = std::move(W);
+  m.S_.swap(W);  // Eigen 3.4's sparse move assignment copies; swap hands the arrays over
   m.S_.makeCompressed();
   return m;
 }
 
-Eigen::MatrixXd WeightMatrix::to_dense() const { return sparse_ ? Eigen::MatrixXd(S_) : D_; }
+Eigen::MatrixXd WeightMatrix::to_dense() const {
+  if (sparse_) return Eigen::MatrixXd(S_);
+  return D_.size() || rows_ * cols_ == 0 ? D_ : Eigen::MatrixXd(dense_float().cast<double>());
+}
 
 WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_cols) const {
   if (K <= 0) throw Error("top-K: K must be at least 1 (got " + std::to_string(K) + ")");
   if (K >= cols()) return *this;
   const Eigen::Index n = rows(), nc = cols();
   const Eigen::Index affine = affine_cols < 0 ? nc : std::min(affine_cols, nc);
-  // Rows are independent: each fills its K slots, in parallel; the matrix is assembled after.
-  std::vector<int> kept_cols(static_cast<size_t>(n) * K);
-  std::vector<double> kept_values(static_cast<size_t>(n) * K);
+  // Rows are independent: each writes its kept weights straight into K slots of the result's
+  // compressed storage, in parallel; rows that keep fewer are closed up after. No triplets or
+  // per-row copies: the result is the only allocation that grows with the matrix.
+  if (static_cast<double>(n) * K > static_cast<double>(std::numeric_limits<int>::max()))
+    throw Error("top-K: " + std::to_string(n) + " rows x " + std::to_string(K) + " weights exceed the sparse index range");
+  SparseRowMatrix S(n, nc);
+  S.resizeNonZeros(n * K);
   std::vector<int> kept_count(static_cast<size_t>(n));
+  int* const kept_cols = S.innerIndexPtr();
+  double* const kept_values = S.valuePtr();
   struct Entry {
     double magnitude, value;
     Eigen::Index col;
@@ -253,7 +327,13 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
           if (it.col() < affine) affine_sum += it.value();
         }
       } else {
-        if ((i - begin) % kBlock == 0) block = D_.middleRows(i, std::min(kBlock, end - i));
+        if ((i - begin) % kBlock == 0) {
+          const Eigen::Index len = std::min(kBlock, end - i);
+          if (D_.size())
+            block = D_.middleRows(i, len);
+          else
+            block = float_rows(i, i + len);
+        }
         const double* row = block.data() + ((i - begin) % kBlock) * nc;
         for (Eigen::Index j = 0; j < nc; ++j) {
           if (row[j] == 0.0) continue;
@@ -269,6 +349,7 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
       double scale = 1.0;
       if (renormalise && std::abs(kept_affine) > 1e-12 * std::max(1.0, std::abs(affine_sum)))
         scale = affine_sum / kept_affine;
+      std::sort(heap.begin(), heap.end(), [](const Entry& a, const Entry& b) { return a.col < b.col; });
       const size_t slot = static_cast<size_t>(i) * K;
       for (size_t k = 0; k < heap.size(); ++k) {
         kept_cols[slot + k] = static_cast<int>(heap[k].col);
@@ -277,16 +358,25 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
       kept_count[static_cast<size_t>(i)] = static_cast<int>(heap.size());
     }
   });
-  std::vector<Eigen::Triplet<double>> kept;
-  kept.reserve(static_cast<size_t>(n) * K);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (int k = 0; k < kept_count[static_cast<size_t>(i)]; ++k) {
-      const size_t slot = static_cast<size_t>(i) * K + static_cast<size_t>(k);
-      kept.emplace_back(static_cast<int>(i), kept_cols[slot], kept_values[slot]);
+  // Close up the rows in place (each moves down, never past a row not yet moved).
+  int* const outer = S.outerIndexPtr();
+  Eigen::Index filled = 0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const size_t slot = static_cast<size_t>(i) * K;
+    const int count = kept_count[static_cast<size_t>(i)];
+    outer[i] = static_cast<int>(filled);
+    if (static_cast<size_t>(filled) != slot) {
+      std::copy(kept_cols + slot, kept_cols + slot + count, kept_cols + filled);
+      std::copy(kept_values + slot, kept_values + slot + count, kept_values + filled);
     }
-  SparseRowMatrix S(n, nc);
-  S.setFromTriplets(kept.begin(), kept.end());
-  return from_sparse(std::move(S));
+    filled += count;
+  }
+  outer[n] = static_cast<int>(filled);
+  S.resizeNonZeros(filled);
+  WeightMatrix m;
+  m.sparse_ = true;
+  m.S_.swap(S);
+  return m;
 }
 
 void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
@@ -305,8 +395,12 @@ void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
     return;
   }
   if (k != 3 || cols() == 0) {
-    split_rows(n, static_cast<double>(D_.size()) * static_cast<double>(k),
-               [&](Eigen::Index b, Eigen::Index e) { out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C; });
+    split_rows(n, static_cast<double>(rows_ * cols_) * static_cast<double>(k), [&](Eigen::Index b, Eigen::Index e) {
+      if (D_.size())
+        out.middleRows(b, e - b).noalias() = D_.middleRows(b, e - b) * C;
+      else
+        out.middleRows(b, e - b).noalias() = float_rows(b, e) * C;
+    });
     return;
   }
   // Centroid shift: W C = (W 1) c0 + W (C - c0); the float part only carries offsets from c0.
@@ -318,7 +412,7 @@ void WeightMatrix::apply(const Eigen::MatrixXd& C, Eigen::MatrixXd& out) const {
     for (int c = 0; c < 3; ++c) Cs[c * nc + j] = static_cast<float>(C(j, c) - c0[c]);
   const bool avx2 = simd_avx2_enabled();
   double* dst = out.data();
-  split_rows(n, static_cast<double>(D_.size()) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
+  split_rows(n, static_cast<double>(rows_ * cols_) * 3.0, [&](Eigen::Index b, Eigen::Index e) {
     if (avx2)
       dense_apply_float_avx2(Df_.data(), n, nc, &Cs[0], &Cs[nc], &Cs[2 * nc], b, e, dst, row_sums_.data(), c0);
     else
@@ -335,10 +429,17 @@ Eigen::MatrixXd WeightMatrix::apply(const Eigen::MatrixXd& C) const {
 Eigen::MatrixXd WeightMatrix::apply_exact(const Eigen::MatrixXd& C) const {
   check_controls(*this, C);
   Eigen::MatrixXd out(rows(), C.cols());
-  if (sparse_)
+  if (sparse_) {
     out.noalias() = S_ * C;
-  else
+  } else if (D_.size() || rows_ * cols_ == 0) {
     out.noalias() = D_ * C;
+  } else {
+    constexpr Eigen::Index kBlock = 4096;  // float rows widened a block at a time
+    for (Eigen::Index b = 0; b < rows_; b += kBlock) {
+      const Eigen::Index e = std::min(rows_, b + kBlock);
+      out.middleRows(b, e - b).noalias() = float_rows(b, e) * C;
+    }
+  }
   return out;
 }
 

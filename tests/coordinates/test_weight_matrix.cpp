@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <vector>
@@ -123,6 +124,66 @@ TEST(WeightMatrix, TopKKeepsLargestAndRenormalises) {
   }
 }
 
+// Row i of W's top-K without renormalisation, written out: the K largest nonzero |w|, the lower
+// column first among equal magnitudes.
+Eigen::RowVectorXd expected_top_k_row(const MatrixXd& Wd, int i, int K) {
+  std::vector<int> order(static_cast<size_t>(Wd.cols()));
+  for (int j = 0; j < Wd.cols(); ++j) order[static_cast<size_t>(j)] = j;
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
+  Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(Wd.cols());
+  for (int k = 0, kept = 0; k < Wd.cols() && kept < K; ++k)
+    if (Wd(i, order[static_cast<size_t>(k)]) != 0.0) expect(order[static_cast<size_t>(k)]) = Wd(i, order[static_cast<size_t>(k)]), ++kept;
+  return expect;
+}
+
+// A moved sparse W keeps its arrays: no copy of the weights on the editor's way from top_k to the
+// renderer (Eigen 3.4's SparseMatrix would copy on move).
+TEST(WeightMatrix, SparseWeightsMoveWithoutCopying) {
+  cw::WeightMatrix W = cw::WeightMatrix::from_sparse(MatrixXd::Random(50, 8).sparseView());
+  const double* values = W.sparse().valuePtr();
+  const cw::WeightMatrix moved(std::move(W));
+  EXPECT_EQ(moved.sparse().valuePtr(), values);
+  cw::WeightMatrix assigned;
+  assigned = cw::WeightMatrix(moved.top_k(3));
+  const double* kept = assigned.sparse().valuePtr();
+  const auto shared = std::make_shared<const cw::WeightMatrix>(std::move(assigned));
+  EXPECT_EQ(shared->sparse().valuePtr(), kept);
+  EXPECT_EQ(shared->to_dense(), moved.top_k(3).to_dense());
+}
+
+// Rows with fewer nonzero weights than K (none at all, too) keep what they have: the result's rows are
+// closed up in its compressed storage, columns increasing within each row, on the threaded path.
+TEST(WeightMatrix, TopKRowsWithFewerThanKWeights) {
+  const int rows = 8000, cols = 40, K = 6;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> count(0, K + 2), column(0, cols - 1);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  MatrixXd Wd = MatrixXd::Zero(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int k = count(rng); k > 0; --k) Wd(i, column(rng)) = value(rng);
+  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(Wd);
+  const cw::WeightMatrix sparse = cw::WeightMatrix::from_sparse(Wd.sparseView());
+  for (const cw::WeightMatrix* W : {&dense, &sparse}) {
+    const cw::WeightMatrix T = W->top_k(K, false);
+    ASSERT_TRUE(T.is_sparse());
+    const MatrixXd got = T.to_dense();
+    long long nonzeros = 0;
+    for (int i = 0; i < rows; ++i) {
+      const Eigen::RowVectorXd expect = expected_top_k_row(Wd, i, K);
+      nonzeros += (expect.array() != 0.0).count();
+      ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
+      int previous = -1;
+      for (cw::SparseRowMatrix::InnerIterator it(T.sparse(), i); it; ++it) {
+        ASSERT_GT(it.col(), previous) << "row " << i;
+        previous = static_cast<int>(it.col());
+      }
+    }
+    EXPECT_EQ(T.sparse().nonZeros(), nonzeros);
+    const MatrixXd C = MatrixXd::Random(cols, 3);
+    EXPECT_LT((T.apply(C) - got * C).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
 // Ties: magnitudes from a few levels (and both signs), so many rows have ties at the K-th largest;
 // the lowest columns win them. Big enough for the multithreaded path, dense and sparse input.
 TEST(WeightMatrix, TopKBreaksTiesByColumnOnEveryThreadSplit) {
@@ -137,13 +198,7 @@ TEST(WeightMatrix, TopKBreaksTiesByColumnOnEveryThreadSplit) {
   for (const cw::WeightMatrix* W : {&dense, &sparse}) {
     const MatrixXd got = W->top_k(K, false).to_dense();
     for (int i = 0; i < rows; ++i) {
-      std::vector<int> order(cols);
-      for (int j = 0; j < cols; ++j) order[j] = j;
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return std::abs(Wd(i, a)) > std::abs(Wd(i, b)); });
-      Eigen::RowVectorXd expect = Eigen::RowVectorXd::Zero(cols);
-      for (int k = 0, kept = 0; k < cols && kept < K; ++k)
-        if (Wd(i, order[k]) != 0.0) expect(order[k]) = Wd(i, order[k]), ++kept;
-      ASSERT_EQ(got.row(i), expect) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
+      ASSERT_EQ(got.row(i), expected_top_k_row(Wd, i, K)) << "row " << i << (W == &dense ? " (dense)" : " (sparse)");
     }
   }
 }

@@ -98,19 +98,23 @@ TEST_F(RenderGpu, DenseWeightsMatchCpu) {
   EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C2)), 1e-5);
 }
 
+// The big sphere's W (22k rows of up to 12 texels) is more than one upload slice (65,536 texels):
+// the slices must land at their offsets.
 TEST_F(RenderGpu, SparseTopKWeightsMatchCpu) {
-  const cw::Mesh m = uv_sphere(10, 16, 1.0);
-  const int controls = 50;
-  const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 4));
-  const Eigen::MatrixXd C = random_controls(controls, 5);
-  cw::Renderer r;
-  r.set_mesh(m);
-  for (int K : {1, 4, 16, 24}) {
-    const cw::WeightMatrix W = dense.top_k(K);
-    ASSERT_TRUE(W.is_sparse());
-    r.set_weights(W);
-    r.set_controls(C);
-    EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5) << "K = " << K;
+  for (const cw::Mesh& m : {uv_sphere(10, 16, 1.0), uv_sphere(150, 150, 1.0)}) {
+    const int controls = 50;
+    const cw::WeightMatrix dense = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 4));
+    const Eigen::MatrixXd C = random_controls(controls, 5);
+    cw::Renderer r;
+    r.set_mesh(m);
+    for (int K : {1, 4, 15, 24}) {
+      const cw::WeightMatrix W = dense.top_k(K);
+      ASSERT_TRUE(W.is_sparse());
+      r.set_weights(W);
+      r.set_controls(C);
+      EXPECT_LT(relative_error(r.read_back_deformed_positions(), W.apply(C)), 1e-5)
+          << "K = " << K << ", " << m.num_vertices() << " vertices";
+    }
   }
 }
 
