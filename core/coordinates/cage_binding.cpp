@@ -208,6 +208,14 @@ static Eigen::MatrixXd polygon_face_weights(const Eigen::MatrixXd& V, const Mesh
   return W;
 }
 
+void replace_mec_warning(std::vector<std::string>& warnings, const MecReport& first_block, const MecReport& total,
+                         CoordMethod prior) {
+  if (first_block.failed > 0)
+    warnings.erase(std::remove(warnings.begin(), warnings.end(), mec_convergence_warning(first_block, prior)),
+                   warnings.end());
+  if (total.failed > 0) warnings.push_back(mec_convergence_warning(total, prior));
+}
+
 std::string mec_convergence_warning(const MecReport& report, CoordMethod prior) {
   return "mec: Newton did not converge for " + std::to_string(report.failed) + " of " +
          std::to_string(report.points) + " points (outside the convex hull of their prior's support); they keep the " +

@@ -70,6 +70,9 @@ struct CageBinding {
 
 // bind_cage's warning for mec points whose Newton iteration failed (report.failed > 0).
 std::string mec_convergence_warning(const MecReport& report, CoordMethod prior);
+// For a mesh bound block by block: replaces the first block's mec warning in `warnings` by one for `total`.
+void replace_mec_warning(std::vector<std::string>& warnings, const MecReport& first_block, const MecReport& total,
+                         CoordMethod prior);
 
 CageBinding bind_cage(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method,
                       const BindOptions& options = {}, const ProgressFn& progress = {});

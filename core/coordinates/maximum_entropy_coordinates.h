@@ -32,6 +32,12 @@ struct MecReport {
   long long total_iterations = 0; // Newton iterations over all points
   int max_iterations = 0;
   double mean_iterations() const { return points > 0 ? static_cast<double>(total_iterations) / points : 0.0; }
+  void add(const MecReport& block) {  // the report of more points (a block bound separately)
+    points += block.points;
+    failed += block.failed;
+    total_iterations += block.total_iterations;
+    max_iterations = block.max_iterations > max_iterations ? block.max_iterations : max_iterations;
+  }
 };
 
 // Fast evaluation: threads over the points (0 = all hardware threads), a closed-form 3 x 3 solve and

@@ -63,12 +63,8 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
   result.V.topRows(kStreamBlockRows) = first.W.apply_exact(C);
   result.method = first.method;
   result.warnings = std::move(first.warnings);
-  // mec's convergence warning counts the points of one block: it is replaced by the count over all blocks
+  const MecReport first_mec = first.mec;  // mec's warning counts one block: replaced by the whole count below
   MecReport mec = first.mec;
-  if (mec.failed > 0)
-    result.warnings.erase(std::remove(result.warnings.begin(), result.warnings.end(),
-                                      mec_convergence_warning(mec, options.mec_prior)),
-                          result.warnings.end());
   first = CageBinding{};  // its block of W is not kept
 
   std::mutex mec_mutex;
@@ -79,17 +75,12 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
     const CageBinding b = bind_block(V, begin, end, cage, method, one_thread, topk);
     result.V.middleRows(begin, end - begin) = b.W.apply_exact(C);
     outside += b.outside_count;
-    if (method == CoordMethod::MaximumEntropy) {
-      std::lock_guard<std::mutex> lock(mec_mutex);
-      mec.points += b.mec.points;
-      mec.failed += b.mec.failed;
-      mec.total_iterations += b.mec.total_iterations;
-      mec.max_iterations = std::max(mec.max_iterations, b.mec.max_iterations);
-    }
+    std::lock_guard<std::mutex> lock(mec_mutex);
+    mec.add(b.mec);
   });
   result.outside_count = outside;
   result.mec = mec;
-  if (mec.failed > 0) result.warnings.push_back(mec_convergence_warning(mec, options.mec_prior));
+  replace_mec_warning(result.warnings, first_mec, mec, options.mec_prior);
   return result;
 }
 

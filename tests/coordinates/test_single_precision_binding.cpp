@@ -31,6 +31,9 @@ void expect_same_as_double(const Eigen::MatrixXd& P, const Mesh& cage, const Eig
     EXPECT_EQ(single.method, stored.method);
     EXPECT_EQ(single.outside_count, stored.outside_count);
     EXPECT_EQ(single.cage_triangles, stored.cage_triangles);
+    EXPECT_EQ(single.warnings, stored.warnings);  // mec's counts every block, not the first one only
+    EXPECT_EQ(single.mec.failed, stored.mec.failed);
+    EXPECT_EQ(single.mec.total_iterations, stored.mec.total_iterations);
     EXPECT_EQ((single.W.apply(C) - stored.W.apply(C)).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
     // The weights are W rounded to float, no more: apply_exact is within float rounding of the double's.
     const Eigen::MatrixXd exact = stored.W.apply_exact(C);
@@ -56,6 +59,14 @@ TEST(SinglePrecisionBinding, MeanValueAppliesLikeTheDoubleW) {
 TEST(SinglePrecisionBinding, GreenAppliesLikeTheDoubleW) {
   const Mesh cage = cw_test::cube_cage();
   expect_same_as_double(points_around_cube(2 * kStreamBlockRows + 3), cage, posed_cube(cage), CoordMethod::Green);
+}
+
+TEST(SinglePrecisionBinding, NewMethodsApplyLikeTheDoubleW) {
+  const Mesh cage = cw_test::cube_cage();
+  const Eigen::MatrixXd P = points_around_cube(2 * kStreamBlockRows + 3);
+  for (CoordMethod m : {CoordMethod::QuadMeanValue, CoordMethod::MaximumEntropy, CoordMethod::Somigliana})
+    expect_same_as_double(P, cage, posed_cube(cage), m);
+  EXPECT_GT(bind_cage_single_precision(P, cage, CoordMethod::MaximumEntropy).mec.failed, kStreamBlockRows / 4);
 }
 
 TEST(SinglePrecisionBinding, SmallMeshAndPlanarCage) {
