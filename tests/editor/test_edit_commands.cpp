@@ -304,7 +304,9 @@ TEST(BackgroundBinder, DeliversTheSameBindingAsASynchronousBind) {
   EXPECT_TRUE(r->inputs.same_as(s.current_bind_inputs()));
   cw::Scene sync = s;
   cw::bind_scene(sync);
-  EXPECT_TRUE(r->binding->W.to_dense().isApprox(sync.binding->W.to_dense(), 1e-12));
+  // The editor keeps W once, in single precision: the synchronous double W rounded to float.
+  EXPECT_TRUE(r->binding->W.is_single_precision());
+  EXPECT_EQ(r->binding->W.to_dense(), sync.binding->W.to_dense().cast<float>().cast<double>().eval());
   // The bound deformation reproduces the rest mesh (linear precision of cage coordinates).
   EXPECT_LT((r->binding->deform(s.posed_cage) - s.mesh->V).cwiseAbs().maxCoeff(), 1e-6);
 }

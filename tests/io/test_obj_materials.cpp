@@ -86,7 +86,11 @@ TEST_F(ObjMaterials, TexturedObjBecomesAValidGlbWithTheTextureAndUvs) {
   const std::string out = path("cube.glb");
   const cw_test::CommandResult r = deform(path("cube.obj"), out);
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  // The one warning is the quad cage's triangulation for mvc: nothing about the materials or the texture.
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);)
+    if (line.find("warning") != std::string::npos)
+      EXPECT_NE(line.find("polygon faces of the cage are split"), std::string::npos) << line;
   expect_clean(out);
 
   // The PNG is in the GLB byte for byte, as the image of the painted material's base colour texture.
