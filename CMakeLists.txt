@@ -34,7 +34,9 @@ if(CAGEWARP_FUZZ)
   list(APPEND FUZZ_GUIDED_SOURCES ${CMAKE_SOURCE_DIR}/core/deformers/deformer_stack.cpp
        ${CMAKE_SOURCE_DIR}/core/animation/timeline.cpp ${CMAKE_SOURCE_DIR}/core/animation/keyframe_track.cpp
        ${CMAKE_SOURCE_DIR}/app/script.cpp ${CMAKE_SOURCE_DIR}/app/cli_arguments.cpp ${CMAKE_SOURCE_DIR}/app/cli_options.cpp)
-  set_source_files_properties(${FUZZ_GUIDED_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link)
+  # clang refuses a precompiled header built without the coverage flag, so these files parse their headers
+  set_source_files_properties(${FUZZ_GUIDED_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
+                              SKIP_PRECOMPILE_HEADERS ON)
 elseif(CAGEWARP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
