@@ -16,20 +16,27 @@ if(CCACHE_PROGRAM)
   endif()
 endif()
 
-option(CAGEWARP_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(CAGEWARP_SANITIZE "Build the product with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(CAGEWARP_BENCHMARKS "Build the benchmarks in tests/bench" ON)
 option(CAGEWARP_TESTS "Build the GoogleTest suites in tests/" ON)
-# libFuzzer targets (tests/fuzz/fuzz_*.cpp, clang only): the whole tree gets ASan/UBSan, and the code that reads
-# input (FUZZ_GUIDED_SOURCES below) also gets libFuzzer's coverage instrumentation (fuzzer-no-link); the fuzz
+# Sanitizer trees: AddressSanitizer + UndefinedBehaviorSanitizer instrument the product (core, render, the
+# editor's model, the CLI parsers, the cagewarp program), the code they can find bugs in; the test harness,
+# the asset generator and the benchmarks are compiled plainly (about 40% less compile time for a test file)
+# and only linked with the runtime, so every product call a test makes is still checked.
+# libFuzzer targets (tests/fuzz/fuzz_*.cpp, clang only) imply the sanitizers, and the code that reads input
+# (FUZZ_GUIDED_SOURCES below) also gets libFuzzer's coverage instrumentation (fuzzer-no-link); the fuzz
 # executables link libFuzzer's driver. Ordinary tests built in this configuration are the sanitizer tests.
 # Coverage stays off the numerical code: its comparison hooks made the cage-generation tests 3-4x slower.
 option(CAGEWARP_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; implies sanitizers)" OFF)
+set(CAGEWARP_SANITIZER_FLAGS "")
+if(CAGEWARP_FUZZ OR CAGEWARP_SANITIZE)
+  set(CAGEWARP_SANITIZER_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(CAGEWARP_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "CAGEWARP_FUZZ needs clang (libFuzzer): use the 'fuzz' preset or -DCMAKE_CXX_COMPILER=clang++")
   endif()
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
   file(GLOB FUZZ_GUIDED_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/core/io/*.cpp ${CMAKE_SOURCE_DIR}/core/scene/*.cpp)
   list(APPEND FUZZ_GUIDED_SOURCES ${CMAKE_SOURCE_DIR}/core/deformers/deformer_stack.cpp
        ${CMAKE_SOURCE_DIR}/core/animation/timeline.cpp ${CMAKE_SOURCE_DIR}/core/animation/keyframe_track.cpp
@@ -37,10 +44,11 @@ if(CAGEWARP_FUZZ)
   # clang refuses a precompiled header built without the coverage flag, so these files parse their headers
   set_source_files_properties(${FUZZ_GUIDED_SOURCES} PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
                               SKIP_PRECOMPILE_HEADERS ON)
-elseif(CAGEWARP_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
 endif()
+# The product's targets: warnings on, sanitizer instrumentation in the sanitizer trees.
+function(cagewarp_product_target target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra ${CAGEWARP_SANITIZER_FLAGS})
+endfunction()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TinyGLTF REQUIRED)
@@ -66,7 +74,8 @@ target_include_directories(cagewarp_core PUBLIC ${CMAKE_SOURCE_DIR})
 # CCACHE_BASEDIR) is shared between checkouts in different folders.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/core/base/resources.cpp PROPERTIES
                             COMPILE_DEFINITIONS ${CAGEWARP_SOURCE_DIR_DEFINE})
-target_compile_options(cagewarp_core PRIVATE -Wall -Wextra -march=x86-64-v2)
+cagewarp_product_target(cagewarp_core)
+target_compile_options(cagewarp_core PRIVATE -march=x86-64-v2)
 # Third-party headers nearly every source includes (through core's headers), precompiled once per library:
 # parsing Eigen and JSON was most of each file's compile time.
 set(CAGEWARP_PCH_HEADERS <Eigen/Dense> <nlohmann/json.hpp> <algorithm> <cmath> <functional> <string> <thread> <vector>)
@@ -77,14 +86,14 @@ target_link_libraries(cagewarp_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann
 # ---- render: one renderer, GLFW window and EGL offscreen backends. No ImGui. ----
 # The orbit camera is plain math (glm), its own library so GL-free code (the CLI's option parsers) can use it.
 add_library(cagewarp_camera STATIC ${CMAKE_SOURCE_DIR}/render/camera.cpp)
-target_compile_options(cagewarp_camera PRIVATE -Wall -Wextra)
+cagewarp_product_target(cagewarp_camera)
 target_link_libraries(cagewarp_camera PUBLIC cagewarp_core glm::glm)
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/render/*.cpp)
 list(REMOVE_ITEM RENDER_SOURCES ${CMAKE_SOURCE_DIR}/render/camera.cpp)
 if(RENDER_SOURCES)
   add_library(cagewarp_render STATIC ${RENDER_SOURCES})
   target_compile_definitions(cagewarp_render PUBLIC GL_GLEXT_PROTOTYPES)
-  target_compile_options(cagewarp_render PRIVATE -Wall -Wextra)
+  cagewarp_product_target(cagewarp_render)
   target_link_libraries(cagewarp_render PUBLIC cagewarp_camera cagewarp_core glm::glm OpenGL::OpenGL OpenGL::EGL glfw)
 endif()
 
@@ -102,18 +111,18 @@ set(EDITOR_MODEL_SOURCES ${CMAKE_SOURCE_DIR}/app/edit_commands.cpp ${CMAKE_SOURC
 file(GLOB TRANSFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/transform/*.cpp)
 list(APPEND EDITOR_MODEL_SOURCES ${TRANSFORM_SOURCES})
 add_library(cagewarp_editor_model STATIC ${EDITOR_MODEL_SOURCES})
-target_compile_options(cagewarp_editor_model PRIVATE -Wall -Wextra)
+cagewarp_product_target(cagewarp_editor_model)
 target_precompile_headers(cagewarp_editor_model PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp_editor_model PUBLIC cagewarp_core)
 # The batch commands' option parsers, a library so the CLI fuzz target calls them without the commands.
 set(CLI_ARGUMENTS_SOURCES ${CMAKE_SOURCE_DIR}/app/cli_options.cpp ${CMAKE_SOURCE_DIR}/app/cli_arguments.cpp)
 add_library(cagewarp_cli_arguments STATIC ${CLI_ARGUMENTS_SOURCES})
-target_compile_options(cagewarp_cli_arguments PRIVATE -Wall -Wextra)
+cagewarp_product_target(cagewarp_cli_arguments)
 target_link_libraries(cagewarp_cli_arguments PUBLIC cagewarp_editor_model cagewarp_camera cagewarp_core)
 file(GLOB APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/app/*.cpp ${CMAKE_SOURCE_DIR}/app/tools/*.cpp)
 list(REMOVE_ITEM APP_SOURCES ${EDITOR_MODEL_SOURCES} ${CLI_ARGUMENTS_SOURCES})
 add_executable(cagewarp ${APP_SOURCES})
-target_compile_options(cagewarp PRIVATE -Wall -Wextra)
+cagewarp_product_target(cagewarp)
 target_precompile_headers(cagewarp PRIVATE ${CAGEWARP_PCH_HEADERS})
 target_link_libraries(cagewarp PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_core)
 if(TARGET cagewarp_render)
@@ -159,6 +168,15 @@ if(CAGEWARP_TESTS)
   cagewarp_test_settings(cagewarp_test_pch)
   target_precompile_headers(cagewarp_test_pch PRIVATE ${CMAKE_SOURCE_DIR}/tests/precompiled_headers.h)
 endif()
+# Release leg only: a convergence study and full-size quality targets (1-5 minutes each under the sanitizers)
+# whose code the sanitizer leg already runs on smaller inputs in the same suites.
+set(CAGEWARP_RELEASE_ONLY_TESTS Qmvc.DefaultAccuracyAgainstConverged CageSkin.DefaultSceneMeetsTheTargets
+                                CageGeneration.BundledAssetsAreCagedTighterThanTheHandMadeCage)
+set(test_filter "")
+if(CAGEWARP_SANITIZER_FLAGS)
+  list(JOIN CAGEWARP_RELEASE_ONLY_TESTS ":" release_only)
+  set(test_filter TEST_FILTER "-${release_only}")
+endif()
 foreach(area ${TEST_AREAS})
   file(GLOB area_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${area}/test_*.cpp)
   if(NOT area_sources)
@@ -168,7 +186,7 @@ foreach(area ${TEST_AREAS})
   cagewarp_test_settings(test_${area})
   target_precompile_headers(test_${area} REUSE_FROM cagewarp_test_pch)
   add_dependencies(test_${area} cagewarp make_assets)  # tests run the real program and the asset generator
-  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 ${test_filter} PROPERTIES TIMEOUT 600)
 endforeach()
 
 # ---- fuzz targets: one libFuzzer executable per tests/fuzz/fuzz_*.cpp (make fuzz / make test-fuzz) ----
@@ -178,7 +196,8 @@ if(CAGEWARP_FUZZ)
   foreach(src ${FUZZ_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_compile_options(${name} PRIVATE -fsanitize=fuzzer -Wall -Wextra)
+    cagewarp_product_target(${name})
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(${name} PRIVATE cagewarp_cli_arguments cagewarp_editor_model cagewarp_core)
     add_dependencies(fuzz_targets ${name})
