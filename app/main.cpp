@@ -3,12 +3,14 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
 
 #include "app/commands.h"
 #include "core/base/error.h"
+#include "core/weights/huge_pages.h"
 
 static void print_usage() {
   std::printf(
@@ -27,6 +29,16 @@ int main(int argc, char** argv) {
   // it in again. Keep them in the heap for reuse instead.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  // The first tens of MB of heap on transparent huge pages: on this VM every first touch of a fresh
+  // 4 KiB page costs ~10 us (shadow paging), and a one-shot `deform` of a 23k-vertex mesh touched
+  // ~4,000 of them, a fifth of the process time. A block up to the mmap threshold grows the heap, gets
+  // the advice and is freed back into it (below the trim threshold, so it stays); pages are only
+  // backed where used.
+  constexpr size_t kHugePageHeap = size_t(30) << 20;
+  if (void* block = std::malloc(kHugePageHeap)) {
+    cw::advise_huge_pages(block, kHugePageHeap);
+    std::free(block);
+  }
 #endif
   try {
     if (argc >= 2) {

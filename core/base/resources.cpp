@@ -41,6 +41,10 @@ std::string resource_path(const std::string& relative) {
 }
 
 void write_file_atomic(const std::string& path, const std::string& bytes) {
+  write_file_atomic(path, std::vector<std::string_view>{std::string_view(bytes)});
+}
+
+void write_file_atomic(const std::string& path, const std::vector<std::string_view>& pieces) {
   // The bytes reach the disk (fsync) before the rename makes them the file: after a kill or a power cut
   // the path holds either the old file or the whole new one (the folder is not synced: after a power cut
   // the rename itself may be lost, which leaves the old file, never a torn one; it would double the cost,
@@ -62,12 +66,13 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   };
   struct stat old {};
   if (::stat(path.c_str(), &old) == 0) ::fchmod(fd, old.st_mode & 07777);  // a replaced file keeps its mode
-  for (size_t done = 0; done < bytes.size();) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) fail("write failed (disk full?)");
-    done += size_t(n);
-  }
+  for (const std::string_view bytes : pieces)
+    for (size_t done = 0; done < bytes.size();) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) fail("write failed (disk full?)");
+      done += size_t(n);
+    }
   if (::fsync(fd) != 0) fail("write failed (fsync)");
   if (::close(fd) != 0) {
     const std::string reason = std::strerror(errno);

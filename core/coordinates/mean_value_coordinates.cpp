@@ -532,12 +532,20 @@ Eigen::MatrixXd mean_value_coordinates(const Eigen::MatrixXd& CV, const Eigen::M
   if (winding) winding->resize(n);
   const Eigen::Vector3d centre = 0.5 * (CV.colwise().minCoeff() + CV.colwise().maxCoeff()).transpose();
   const double far = kFarRadius * cage.diag;
-  const int nthreads = worker_thread_count(threads, (n + 31) / 32);  // chunks of 32 points
+  constexpr Eigen::Index kChunk = 32;
+  const int nthreads = worker_thread_count(threads, (n + kChunk - 1) / kChunk);
   std::vector<Scratch> scratch(nthreads, Scratch(cage));
-  parallel_chunks(n, nthreads, 32, progress, [&](Eigen::Index begin, Eigen::Index end, int tid) {
+  // A chunk's rows gather row-major, then go into the column-major W a column (32 contiguous values)
+  // at a time: storing each row straight into W strides by n doubles per entry, a cache line and a
+  // TLB entry per weight, which took a quarter of the bind.
+  using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<RowBlock> chunk_rows(static_cast<size_t>(nthreads), RowBlock(kChunk, nc));
+  parallel_chunks(n, nthreads, kChunk, progress, [&](Eigen::Index begin, Eigen::Index end, int tid) {
     Scratch& s = scratch[tid];
+    RowBlock& rows = chunk_rows[static_cast<size_t>(tid)];
     std::vector<double> near_row;
     for (Eigen::Index i = begin; i < end; ++i) {
+      double* out = rows.row(i - begin).data();
       double wn = 0;
       const Eigen::Vector3d x = P.row(i).transpose(), offset = x - centre;
       const double r = offset.norm();
@@ -547,14 +555,15 @@ Eigen::MatrixXd mean_value_coordinates(const Eigen::MatrixXd& CV, const Eigen::M
         near_row = s.row;
         mvc_row_fast(cage, centre + 2 * far / r * offset, s, wn);
         const double t = r / far - 1;
-        for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = (1 - t) * near_row[j] + t * s.row[j];
+        for (Eigen::Index j = 0; j < nc; ++j) out[j] = (1 - t) * near_row[j] + t * s.row[j];
         wn = 0;
       } else {
         mvc_row_fast(cage, x, s, wn);
-        for (Eigen::Index j = 0; j < nc; ++j) W(i, j) = s.row[j];
+        std::copy(s.row.begin(), s.row.end(), out);
       }
       if (winding) (*winding)(i) = wn;
     }
+    W.middleRows(begin, end - begin) = rows.topRows(end - begin);
   });
   if (fallbacks) {
     *fallbacks = MeanValueFallbacks{};

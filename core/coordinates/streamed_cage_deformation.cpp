@@ -53,25 +53,24 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
   check_block_positions(V);
   BindOptions one_thread = options;
   one_thread.threads = 1;
-  // The first block on this thread: it validates the inputs once (a bad cage fails before any thread
-  // starts) and gives the controls, which depend on the cage alone.
+  // The first vertex alone on this thread: it validates the inputs once (a bad cage fails before any
+  // thread starts) and gives the controls, which depend on the cage alone, and the warnings. A whole
+  // first block here kept the other threads idle for a block's time.
   const Eigen::Index blocks = (n + kStreamBlockRows - 1) / kStreamBlockRows;
-  CageBinding first = bind_block(V, 0, kStreamBlockRows, cage, method, one_thread, topk);
-  const Eigen::MatrixXd C = first.controls(posed);
-  const int first_outside = first.outside_count;
+  CageBinding probe = bind_block(V, 0, 1, cage, method, one_thread, topk);
+  const Eigen::MatrixXd C = probe.controls(posed);
   result.V.resize(n, 3);
-  result.V.topRows(kStreamBlockRows) = first.W.apply_exact(C);
-  result.method = first.method;
-  result.warnings = std::move(first.warnings);
-  const MecReport first_mec = first.mec;  // mec's warning counts one block: replaced by the whole count below
-  MecReport mec = first.mec;
-  first = CageBinding{};  // its block of W is not kept
+  result.method = probe.method;
+  result.warnings = std::move(probe.warnings);
+  const MecReport probe_mec = probe.mec;  // mec's warning counts one vertex: replaced by the whole count below
+  MecReport mec;
+  probe = CageBinding{};
 
   std::mutex mec_mutex;
-  std::atomic<int> outside{first_outside};
-  // Blocks 1 .. blocks-1, one per chunk, taken on demand by the worker threads.
-  parallel_chunks(blocks - 1, options.threads, 1, progress, [&](long long chunk, long long, int) {
-    const Eigen::Index begin = (chunk + 1) * kStreamBlockRows, end = std::min(n, begin + kStreamBlockRows);
+  std::atomic<int> outside{0};
+  // Every block, one per chunk, taken on demand by the worker threads.
+  parallel_chunks(blocks, options.threads, 1, progress, [&](long long chunk, long long, int) {
+    const Eigen::Index begin = chunk * kStreamBlockRows, end = std::min(n, begin + kStreamBlockRows);
     const CageBinding b = bind_block(V, begin, end, cage, method, one_thread, topk);
     result.V.middleRows(begin, end - begin) = b.W.apply_exact(C);
     outside += b.outside_count;
@@ -80,7 +79,7 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
   });
   result.outside_count = outside;
   result.mec = mec;
-  replace_mec_warning(result.warnings, first_mec, mec, options.mec_prior);
+  replace_mec_warning(result.warnings, probe_mec, mec, options.mec_prior);
   return result;
 }
 

@@ -10,17 +10,26 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/base/error.h"
 #include "core/base/resources.h"
+#include "core/base/thread_count.h"
 #include "core/io/gltf_io.h"
 #include "core/io/mtl_io.h"
 
 namespace cw {
 
-std::string read_file_bytes(const std::string& path) {
-  // A name with a NUL byte would open a shorter path; a folder opens, but seeking to its end gives a
-  // size in the exabytes (found by fuzz_obj: `mtllib` followed by NUL bytes named the OBJ's folder).
+namespace {
+
+// A name with a NUL byte would open a shorter path; a folder opens, but seeking to its end gives a
+// size in the exabytes (found by fuzz_obj: `mtllib` followed by NUL bytes named the OBJ's folder).
+void check_readable_path(const std::string& path) {
   if (path.find('\0') != std::string::npos) {
     std::string shown;
     for (char c : path) shown += c == '\0' ? std::string("\\0") : std::string(1, c);
@@ -28,6 +37,46 @@ std::string read_file_bytes(const std::string& path) {
   }
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(path, "cannot read file: it is a folder");
+}
+
+// A regular file's bytes mapped read-only and populated in one call (no copy, no zeroed buffer, no
+// page fault per 4 KiB as a read() buffer would take); other files (pipes) are read into `copy`.
+class FileText {
+ public:
+  explicit FileText(const std::string& path) {
+    check_readable_path(path);
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    struct stat st {};
+    if (fd >= 0 && ::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      void* p = ::mmap(nullptr, static_cast<size_t>(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (p != MAP_FAILED) {
+        map_ = p;
+        text_ = std::string_view(static_cast<const char*>(p), static_cast<size_t>(st.st_size));
+      }
+    }
+    if (fd >= 0) ::close(fd);
+    if (!map_) {
+      copy_ = read_file_bytes(path);
+      text_ = copy_;
+    }
+  }
+  ~FileText() {
+    if (map_) ::munmap(map_, text_.size());
+  }
+  FileText(const FileText&) = delete;
+  FileText& operator=(const FileText&) = delete;
+  std::string_view text() const { return text_; }
+
+ private:
+  void* map_ = nullptr;
+  std::string copy_;
+  std::string_view text_;
+};
+
+}  // namespace
+
+std::string read_file_bytes(const std::string& path) {
+  check_readable_path(path);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, std::string("cannot open file: ") + std::strerror(errno));
   in.seekg(0, std::ios::end);
@@ -69,12 +118,18 @@ struct Corner {
 
 class ObjParser {
  public:
-  ObjParser(const std::string& text, const std::string& path) : text_(text), path_(path) {}
+  ObjParser(std::string_view text, const std::string& path) : text_(text), path_(path) {}
 
-  // After parse(): the `mtllib` statements (each the rest of its line) and per face the name of the
-  // material in use (`usemtl`, "" before any).
+  // After parse(): the `mtllib` statements (each the rest of its line) and the `usemtl` runs: from
+  // face `first_face` on, the material `name` (faces before the first run have none). Runs, not a
+  // name per face: a string per face was 1.5 MB of page faults for a 46k-face mesh.
+  struct MaterialRun {
+    size_t first_face;
+    std::string name;
+  };
   std::vector<std::string> libraries_;
-  std::vector<std::string> face_material_;
+  std::vector<MaterialRun> material_runs_;
+  size_t face_count() const { return face_lines_.size(); }  // F_ itself is moved into the mesh
 
   Mesh parse() {
     const char* p = text_.data();
@@ -110,9 +165,9 @@ class ObjParser {
     positions_.reserve(3 * v);
     uvs_.reserve(2 * vt);
     normals_.reserve(3 * vn);
-    for (Polygons* faces : {&F_, &FUV_, &FN_}) faces->reserve(f);
-    face_material_.reserve(f);
+    F_.reserve(f);
     face_lines_.reserve(f);
+    faces_expected_ = f;  // FUV_ / FN_ take it when their first face comes
   }
 
   [[noreturn]] void fail(const std::string& problem) const {
@@ -171,7 +226,7 @@ class ObjParser {
     } else if (key == "f") {
       parse_face(c);
     } else if (key == "usemtl") {
-      material_ = rest_of_line(c);
+      material_runs_.push_back({F_.size(), rest_of_line(c)});
     } else if (key == "mtllib") {
       const std::string names = rest_of_line(c);
       if (!names.empty()) libraries_.push_back(names);
@@ -219,11 +274,18 @@ class ObjParser {
         all_n = false;
     }
     if (fv.size() < 3) fail("face has " + std::to_string(fv.size()) + " vertices (at least 3 needed)");
+    if (all_uv) push_corners(FUV_, fuv);
+    if (all_n) push_corners(FN_, fn);
     F_.emplace_back(fv.begin(), fv.end());
-    face_material_.push_back(material_);
-    FUV_.emplace_back(all_uv ? fuv.begin() : fuv.end(), fuv.end());
-    FN_.emplace_back(all_n ? fn.begin() : fn.end(), fn.end());
     face_lines_.push_back(line_);
+  }
+
+  // The UV or normal corners of face F_.size(); the faces before it without any stay empty, and a
+  // channel no face uses is never filled (one empty vector per face was 1 MB of page faults).
+  void push_corners(Polygons& channel, const std::vector<int>& corners) {
+    if (channel.empty()) channel.reserve(faces_expected_);
+    channel.resize(F_.size());
+    channel.emplace_back(corners.begin(), corners.end());
   }
 
   void check_range(const Polygons& faces, size_t count, const char* kind) {
@@ -247,12 +309,14 @@ class ObjParser {
     mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(positions_.data(),
                                                                                          static_cast<Eigen::Index>(nv), 3);
     mesh.F = std::move(F_);
+    for (Polygons* channel : {&FUV_, &FN_})
+      if (!channel->empty()) channel->resize(mesh.F.size());
 
-    bool any_uv = false, every_uv = true, any_n = false, every_n = true;
-    for (size_t f = 0; f < mesh.F.size(); ++f) {
-      if (FUV_[f].empty()) every_uv = false; else any_uv = true;
-      if (FN_[f].empty()) every_n = false; else any_n = true;
-    }
+    auto every_face = [](const Polygons& channel) {
+      return std::none_of(channel.begin(), channel.end(), [](const std::vector<int>& f) { return f.empty(); });
+    };
+    const bool any_uv = !FUV_.empty(), every_uv = every_face(FUV_);
+    const bool any_n = !FN_.empty(), every_n = every_face(FN_);
     if (any_uv) {
       size_t nuv = uvs_.size() / 2;
       if (!every_uv) {  // faces without `vt` share one extra (0,0) coordinate
@@ -274,14 +338,14 @@ class ObjParser {
     return mesh;
   }
 
-  const std::string& text_;
+  std::string_view text_;
   const std::string& path_;
   int line_ = 0;
+  size_t faces_expected_ = 0;
   std::vector<double> positions_, uvs_, normals_;
   Polygons F_, FUV_, FN_;
   std::vector<int> face_lines_;
   std::vector<int> corner_v_, corner_vt_, corner_vn_;
-  std::string material_;
 };
 
 // The files of one `mtllib` statement, relative to `folder`: the whole statement when it names an
@@ -299,9 +363,11 @@ std::vector<std::string> library_files(std::string statement, const std::filesys
 // The materials of `mtllib` libraries as a material-only glTF source, with per face the index of its
 // `usemtl` material (-1 before any usemtl or for a name no library defines, both warned about).
 void attach_materials(Mesh& mesh, const ObjParser& parser) {
-  if (parser.libraries_.empty() &&
-      std::all_of(parser.face_material_.begin(), parser.face_material_.end(), [](const std::string& n) { return n.empty(); }))
-    return;
+  const auto& runs = parser.material_runs_;
+  auto run_end = [&](size_t r) { return r + 1 < runs.size() ? runs[r + 1].first_face : parser.face_count(); };
+  bool named_faces = false;  // some face follows a non-empty usemtl
+  for (size_t r = 0; r < runs.size(); ++r) named_faces = named_faces || (!runs[r].name.empty() && runs[r].first_face < run_end(r));
+  if (parser.libraries_.empty() && !named_faces) return;
   const std::filesystem::path folder = std::filesystem::path(mesh.path).parent_path();
   std::vector<std::string> warnings;
   std::vector<MtlMaterial> materials;
@@ -312,11 +378,15 @@ void attach_materials(Mesh& mesh, const ObjParser& parser) {
     }
   std::map<std::string, int> index_of;
   for (size_t i = 0; i < materials.size(); ++i) index_of.emplace(materials[i].name, static_cast<int>(i));
-  std::vector<int> face_material;
+  std::vector<int> face_material(parser.face_count(), -1);
   std::set<std::string> unknown;
-  for (const std::string& name : parser.face_material_) {
+  for (size_t r = 0; r < runs.size(); ++r) {
+    const size_t end = run_end(r);
+    if (runs[r].first_face == end) continue;  // a usemtl without faces
+    const std::string& name = runs[r].name;
     auto it = index_of.find(name);
-    face_material.push_back(it == index_of.end() ? -1 : it->second);
+    std::fill(face_material.begin() + static_cast<std::ptrdiff_t>(runs[r].first_face),
+              face_material.begin() + static_cast<std::ptrdiff_t>(end), it == index_of.end() ? -1 : it->second);
     if (it == index_of.end() && !name.empty() && unknown.insert(name).second)
       warnings.push_back(mesh.path + ": material '" + name + "' is not defined by any mtllib; its faces get the default material");
   }
@@ -335,8 +405,8 @@ void append_int(std::string& out, int x) {
   out.append(buf, static_cast<size_t>(ptr - buf));
 }
 
-void append_rows(std::string& out, const char* key, const Eigen::MatrixXd& M) {
-  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+void append_rows(std::string& out, const char* key, const Eigen::MatrixXd& M, Eigen::Index begin, Eigen::Index end) {
+  for (Eigen::Index i = begin; i < end; ++i) {
     out += key;
     for (Eigen::Index c = 0; c < M.cols(); ++c) {
       out += ' ';
@@ -351,50 +421,91 @@ void append_rows(std::string& out, const char* key, const Eigen::MatrixXd& M) {
 Mesh parse_obj(const std::string& text, const std::string& path) { return ObjParser(text, path).parse(); }
 
 Mesh read_obj(const std::string& path) {
-  const std::string text = read_file_bytes(path);
-  ObjParser parser(text, path);
+  const FileText file(path);
+  ObjParser parser(file.text(), path);
   Mesh mesh = parser.parse();
   attach_materials(mesh, parser);
   return mesh;
 }
 
-std::string format_obj(const Mesh& mesh, const ObjWriteOptions& options) {
-  Eigen::MatrixXd N = mesh.N;
+namespace {
+
+// The OBJ text as pieces in file order, each formatted by one task (up to kRowsPerPiece lines), the
+// tasks spread over the hardware threads: shortest round-trip doubles cost ~50 ns each, so a 23k-vertex
+// mesh with normals is ~15 ms of formatting on one core.
+std::vector<std::string> format_obj_pieces(const Mesh& mesh, const ObjWriteOptions& options) {
+  Eigen::MatrixXd recomputed;
+  const Eigen::MatrixXd* N = &mesh.N;
   const Polygons* FN = &mesh.FN;
   if (options.recompute_normals) {
-    N = vertex_normals(mesh.V, triangulate(mesh.F));
+    recomputed = vertex_normals(mesh.V, triangulate(mesh.F));
+    N = &recomputed;
     FN = &mesh.F;
   }
   const bool has_uv = mesh.UV.rows() > 0 && mesh.FUV.size() == mesh.F.size();
-  const bool has_n = N.rows() > 0 && FN->size() == mesh.F.size();
+  const bool has_n = N->rows() > 0 && FN->size() == mesh.F.size();
 
-  std::string out;
-  out.reserve(static_cast<size_t>(mesh.V.rows()) * 60 + mesh.F.size() * 40);
-  out += "# written by cagewarp\n";
-  append_rows(out, "v", mesh.V);
-  if (has_uv) append_rows(out, "vt", mesh.UV);
-  if (has_n) append_rows(out, "vn", N);
-  for (size_t f = 0; f < mesh.F.size(); ++f) {
-    out += 'f';
-    for (size_t k = 0; k < mesh.F[f].size(); ++k) {
-      out += ' ';
-      append_int(out, mesh.F[f][k] + 1);
-      if (has_uv || has_n) {
-        out += '/';
-        if (has_uv) append_int(out, mesh.FUV[f][k] + 1);
-        if (has_n) {
+  struct Piece {
+    const char* key;             // "v", "vt", "vn", or nullptr for faces
+    const Eigen::MatrixXd* rows;  // the matrix of a key
+    Eigen::Index begin, end;
+  };
+  constexpr Eigen::Index kRowsPerPiece = 8192;
+  std::vector<Piece> pieces;
+  auto split = [&](const char* key, const Eigen::MatrixXd* M, Eigen::Index count) {
+    for (Eigen::Index b = 0; b < count; b += kRowsPerPiece) pieces.push_back({key, M, b, std::min(count, b + kRowsPerPiece)});
+  };
+  split("v", &mesh.V, mesh.V.rows());
+  if (has_uv) split("vt", &mesh.UV, mesh.UV.rows());
+  if (has_n) split("vn", N, N->rows());
+  split(nullptr, nullptr, static_cast<Eigen::Index>(mesh.F.size()));
+
+  std::vector<std::string> text(pieces.size() + 1);
+  text[0] = "# written by cagewarp\n";
+  parallel_chunks(static_cast<long long>(pieces.size()), 0, 1, {}, [&](long long p, long long, int) {
+    const Piece& piece = pieces[static_cast<size_t>(p)];
+    std::string& out = text[static_cast<size_t>(p) + 1];
+    if (piece.key) {
+      out.reserve(static_cast<size_t>(piece.end - piece.begin) * (3 + 25 * static_cast<size_t>(piece.rows->cols())));
+      append_rows(out, piece.key, *piece.rows, piece.begin, piece.end);
+      return;
+    }
+    out.reserve(static_cast<size_t>(piece.end - piece.begin) * 40);
+    for (size_t f = static_cast<size_t>(piece.begin); f < static_cast<size_t>(piece.end); ++f) {
+      out += 'f';
+      for (size_t k = 0; k < mesh.F[f].size(); ++k) {
+        out += ' ';
+        append_int(out, mesh.F[f][k] + 1);
+        if (has_uv || has_n) {
           out += '/';
-          append_int(out, (*FN)[f][k] + 1);
+          if (has_uv) append_int(out, mesh.FUV[f][k] + 1);
+          if (has_n) {
+            out += '/';
+            append_int(out, (*FN)[f][k] + 1);
+          }
         }
       }
+      out += '\n';
     }
-    out += '\n';
-  }
+  });
+  return text;
+}
+
+}  // namespace
+
+std::string format_obj(const Mesh& mesh, const ObjWriteOptions& options) {
+  const std::vector<std::string> pieces = format_obj_pieces(mesh, options);
+  size_t size = 0;
+  for (const std::string& p : pieces) size += p.size();
+  std::string out;
+  out.reserve(size);
+  for (const std::string& p : pieces) out += p;
   return out;
 }
 
 void write_obj(const std::string& path, const Mesh& mesh, const ObjWriteOptions& options) {
-  write_file_atomic(path, format_obj(mesh, options));
+  const std::vector<std::string> pieces = format_obj_pieces(mesh, options);
+  write_file_atomic(path, std::vector<std::string_view>(pieces.begin(), pieces.end()));
 }
 
 }  // namespace cw
