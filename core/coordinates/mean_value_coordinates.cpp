@@ -16,6 +16,7 @@
 #include "core/base/error.h"
 #include "core/base/thread_count.h"
 #include "core/geometry/mesh.h"
+#include "core/weights/huge_pages.h"
 #include "core/weights/simd_lanes.h"
 #include "core/weights/weight_matrix.h"  // simd_avx2_enabled
 
@@ -529,6 +530,9 @@ Eigen::MatrixXd mean_value_coordinates(const Eigen::MatrixXd& CV, const Eigen::M
   const CageLayout cage(CV, CT);
   const Eigen::Index n = P.rows(), nc = CV.rows();
   Eigen::MatrixXd W(n, nc);
+  // Fresh memory, first written by the threads below: on 4 KiB pages its page faults cost a third of
+  // a 60k x 98 bind (bench_mvc BM_MvcBindRealLike).
+  advise_huge_pages(W.data(), static_cast<size_t>(W.size()) * sizeof(double));
   if (winding) winding->resize(n);
   const Eigen::Vector3d centre = 0.5 * (CV.colwise().minCoeff() + CV.colwise().maxCoeff()).transpose();
   const double far = kFarRadius * cage.diag;
