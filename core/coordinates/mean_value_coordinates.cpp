@@ -166,7 +166,7 @@ struct CageLayout {
     nv = static_cast<int>(V.rows());
     nv_padded = (nv + 3) / 4 * 4;
     nt = static_cast<int>(T.rows());
-    nt_padded = (nt + 3) / 4 * 4;  // the AVX2 kernel does a last group of 4 in half a register
+    nt_padded = (nt + 7) / 8 * 8;
     x.assign(nv_padded, 1e30);
     y.assign(nv_padded, 1e30);
     z.assign(nv_padded, 1e30);
@@ -325,11 +325,11 @@ __attribute__((always_inline)) inline F vatan2_nonneg(const F& y, const F& x) {
 
 // Step 2: per triangle corner, one 16-byte load of the vertex's (u, 1/d) and a 4x4 transpose into
 // the structure-of-arrays rows.
-__attribute__((always_inline)) inline void gather_corners_sse(const CageLayout& c, Scratch& s, int begin = 0) {
+void gather_corners_sse(const CageLayout& c, Scratch& s) {
   for (int k = 0; k < 3; ++k) {
     const int* idx = c.corner[k].data();
     float *ux = s.u[3 * k].data(), *uy = s.u[3 * k + 1].data(), *uz = s.u[3 * k + 2].data(), *id = s.inv_d[k].data();
-    for (int t = begin; t < c.nt_padded; t += 4) {
+    for (int t = 0; t < c.nt_padded; t += 4) {
       __m128 r0 = _mm_loadu_ps(&s.vu[4 * idx[t]]), r1 = _mm_loadu_ps(&s.vu[4 * idx[t + 1]]);
       __m128 r2 = _mm_loadu_ps(&s.vu[4 * idx[t + 2]]), r3 = _mm_loadu_ps(&s.vu[4 * idx[t + 3]]);
       _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
@@ -345,7 +345,7 @@ __attribute__((target("avx2,fma"))) void gather_corners_avx2(const CageLayout& c
   for (int k = 0; k < 3; ++k) {
     const int* idx = c.corner[k].data();
     float *ux = s.u[3 * k].data(), *uy = s.u[3 * k + 1].data(), *uz = s.u[3 * k + 2].data(), *id = s.inv_d[k].data();
-    for (int t = 0; t + 8 <= c.nt_padded; t += 8) {
+    for (int t = 0; t < c.nt_padded; t += 8) {
       // triangles t+i in the low 128-bit lane, t+4+i in the high lane; the in-lane transpose then
       // yields 8 consecutive triangles per register.
       __m256 r[4];
@@ -360,18 +360,11 @@ __attribute__((target("avx2,fma"))) void gather_corners_avx2(const CageLayout& c
       _mm256_storeu_ps(id + t, _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2)));
     }
   }
-  gather_corners_sse(c, s, c.nt_padded / 8 * 8);  // the last 4 triangles, if any
 }
 
-// Sums over the unflagged triangles of one kernel call (see Scratch).
-struct KernelSums {
-  float omega = 0, magnitude = 0;
-  int any_flag = 0;
-};
-
-// Step 3 for L lanes, triangles [begin, end) (a multiple of L apart).
+// Step 3 for L lanes.
 template <int L>
-__attribute__((always_inline)) inline KernelSums triangle_kernel(const CageLayout& c, Scratch& s, int begin, int end) {
+__attribute__((always_inline)) inline void triangle_kernel(const CageLayout& c, Scratch& s) {
   typedef typename Lanes<L>::F F;
   typedef typename Lanes<L>::I I;
   const int np = c.nt_padded;
@@ -380,7 +373,7 @@ __attribute__((always_inline)) inline KernelSums triangle_kernel(const CageLayou
   for (int i = 0; i < L; ++i) lane[i] = i;
   F omega_acc = {}, magnitude_acc = {};
   I flag_acc = {};
-  for (int t = begin; t < end; t += L) {
+  for (int t = 0; t < np; t += L) {
     const I valid = (lane + t) < c.nt;
     const F u0x = load<F>(&s.u[0][t]), u0y = load<F>(&s.u[1][t]), u0z = load<F>(&s.u[2][t]);
     const F u1x = load<F>(&s.u[3][t]), u1y = load<F>(&s.u[4][t]), u1z = load<F>(&s.u[5][t]);
@@ -422,38 +415,25 @@ __attribute__((always_inline)) inline KernelSums triangle_kernel(const CageLayou
     flag_acc |= ill & valid;
     std::memcpy(&s.flag[t], &ill, sizeof ill);
   }
-  KernelSums sums;
+  float om = 0, mag = 0;
+  int any = 0;
   for (int i = 0; i < L; ++i) {
-    sums.omega += omega_acc[i];
-    sums.magnitude += magnitude_acc[i];
-    sums.any_flag |= flag_acc[i];
+    om += omega_acc[i];
+    mag += magnitude_acc[i];
+    any |= flag_acc[i];
   }
-  return sums;
-}
-
-void store_sums(const KernelSums& sums, Scratch& s) {
-  s.omega_sum = sums.omega;
-  s.magnitude_sum = sums.magnitude;
-  s.any_flag = sums.any_flag != 0;
+  s.omega_sum = om;
+  s.magnitude_sum = mag;
+  s.any_flag = any != 0;
 }
 
 void triangle_kernel_sse(const CageLayout& c, Scratch& s) {
   gather_corners_sse(c, s);
-  store_sums(triangle_kernel<4>(c, s, 0, c.nt_padded), s);
+  triangle_kernel<4>(c, s);
 }
-// Groups of 8, then the last 4 triangles (nt_padded is a multiple of 4) in 4 lanes: an 8-vertex box
-// cage (12 triangles) would otherwise compute a quarter of its lanes as padding.
 __attribute__((target("avx2,fma"))) void triangle_kernel_avx2(const CageLayout& c, Scratch& s) {
   gather_corners_avx2(c, s);
-  const int split = c.nt_padded / 8 * 8;
-  KernelSums sums = triangle_kernel<8>(c, s, 0, split);
-  if (split < c.nt_padded) {
-    const KernelSums tail = triangle_kernel<4>(c, s, split, c.nt_padded);
-    sums.omega += tail.omega;
-    sums.magnitude += tail.magnitude;
-    sums.any_flag |= tail.any_flag;
-  }
-  store_sums(sums, s);
+  triangle_kernel<8>(c, s);
 }
 
 
