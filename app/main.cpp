@@ -29,11 +29,11 @@ int main(int argc, char** argv) {
   // it in again. Keep them in the heap for reuse instead.
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  // The first tens of MB of heap on transparent huge pages: on this VM every first touch of a fresh
-  // 4 KiB page costs ~10 us (shadow paging), and a one-shot `deform` of a 23k-vertex mesh touched
-  // ~4,000 of them, a fifth of the process time. A block up to the mmap threshold grows the heap, gets
-  // the advice and is freed back into it (below the trim threshold, so it stays); pages are only
-  // backed where used.
+  // The first 30 MB of heap on transparent huge pages: on the development VM a first touch of a fresh
+  // 4 KiB page costs several microseconds (16 MB: ~100 ms in 4 KiB pages, ~6 ms in huge pages), and
+  // reading the default scene's mesh took 15 ms less CPU with it (perf stat). A block just below the
+  // mmap threshold grows the heap, gets the advice and is freed back into it (below the trim
+  // threshold, so it stays); huge pages are only backed where used.
   constexpr size_t kHugePageHeap = size_t(30) << 20;
   if (void* block = std::malloc(kHugePageHeap)) {
     cw::advise_huge_pages(block, kHugePageHeap);
