@@ -4,6 +4,7 @@
 
 #include "tests/test_util.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -210,4 +211,39 @@ TEST(ObjIo, ParsesALargeGeneratedFile) {
   EXPECT_NEAR(m.V(m.num_vertices() - 1, 0), 1.0, 1e-12);
   EXPECT_EQ(m.F.back(), (std::vector<int>{(n + 1) * (n + 1) - n - 3, (n + 1) * (n + 1) - n - 2,
                                           (n + 1) * (n + 1) - 1, (n + 1) * (n + 1) - 2}));
+}
+
+TEST(ObjIo, LargeMeshRoundTripsThroughAFileInOrder) {
+  // More rows than one formatting piece (8,192) in every section: the pieces, formatted in parallel,
+  // must be written in file order with no row lost or repeated at their seams; the file is read back
+  // through the mapped reader.
+  const int n = 20001;
+  Mesh m;
+  m.V.resize(n, 3);
+  m.UV.resize(n, 2);
+  m.N.resize(n, 3);
+  for (int i = 0; i < n; ++i) {
+    m.V.row(i) << i * 0.001 + 1.0 / 3.0, std::sin(i * 0.37), -i * 1e-7;
+    m.UV.row(i) << (i % 97) / 97.0, (i % 89) / 89.0;
+    m.N.row(i) << 0.0, (i % 2) ? 1.0 : -1.0, 0.0;
+  }
+  for (int f = 0; f + 2 < n; ++f) {
+    m.F.push_back({f, f + 1, f + 2});
+    m.FUV.push_back({f + 2, f, f + 1});
+    m.FN.push_back({f + 1, f + 2, f});
+  }
+  const fs::path file = temp_dir() / "large_round_trip.obj";
+  write_obj(file.string(), m);
+  std::ifstream in(file, std::ios::binary);
+  const std::string written((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(written, format_obj(m));
+  const Mesh r = read_obj(file.string());
+  fs::remove(file);
+  ASSERT_EQ(r.num_vertices(), n);
+  EXPECT_EQ((r.V - m.V).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((r.UV - m.UV).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((r.N - m.N).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(r.F, m.F);
+  EXPECT_EQ(r.FUV, m.FUV);
+  EXPECT_EQ(r.FN, m.FN);
 }
