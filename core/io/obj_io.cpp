@@ -431,8 +431,8 @@ Mesh read_obj(const std::string& path) {
 namespace {
 
 // The OBJ text as pieces in file order, each formatted by one task (up to kRowsPerPiece lines), the
-// tasks spread over the hardware threads: shortest round-trip doubles cost ~50 ns each, so a 23k-vertex
-// mesh with normals is ~15 ms of formatting on one core.
+// tasks spread over the hardware threads: formatting (shortest round-trip doubles, 137k of them for
+// the 23k-vertex creature with normals) was a tenth of a one-shot `deform`, all on one core.
 std::vector<std::string> format_obj_pieces(const Mesh& mesh, const ObjWriteOptions& options) {
   Eigen::MatrixXd recomputed;
   const Eigen::MatrixXd* N = &mesh.N;
