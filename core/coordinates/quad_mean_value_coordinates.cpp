@@ -135,6 +135,97 @@ void grid_row_sums(const Vec3& r0, const Vec3& rt, const Vec3& m0, const Vec3& n
   remainder = sum_remainder[0] + sum_remainder[1];
 }
 
+// Far field: a quad whose bounding sphere (centre, radius) is more than kFarBegin * samples diagonals
+// from eta is integrated without the projection and the singularity subtraction, by a fixed 4 x 4
+// Gauss-Legendre rule on the whole unit square (the integrand is smooth there); from kFarBegin to
+// kFarEnd the two rules are blended smoothly, beyond kFarEnd the near rule is not evaluated at all.
+// On 54-quad box cages (test_quad_mean_value_coordinates, bench_polygon_coords) max |W - W_converged|
+// stays what the near rule alone gives, to 3 digits, and the near rule is skipped for most pairs.
+constexpr double kFarBegin = 0.1, kFarEnd = 0.17;
+constexpr int kFarNodes = 16;
+
+// 4-point Gauss-Legendre on [0, 1]: nodes and weights.
+void far_rule_1d(double* node, double* weight) {
+  const double a = std::sqrt(3.0 / 7.0 - 2.0 / 7.0 * std::sqrt(6.0 / 5.0)),
+               b = std::sqrt(3.0 / 7.0 + 2.0 / 7.0 * std::sqrt(6.0 / 5.0));
+  const double wa = (18.0 + std::sqrt(30.0)) / 36.0, wb = (18.0 - std::sqrt(30.0)) / 36.0;
+  const double xi[4] = {-b, -a, a, b}, w[4] = {wb, wa, wa, wb};
+  for (int k = 0; k < 4; ++k) {
+    node[k] = 0.5 * (1.0 + xi[k]);
+    weight[k] = 0.5 * w[k];
+  }
+}
+
+// Everything about a quad face that does not depend on the point, computed once per bind.
+struct QuadFace {
+  Vec3 e1, e3, t, n0, n1, n2;  // x(u, v) = p0 + u e1 + v e3 + uv t; x_u x x_v = n0 + u n1 + v n2
+  double radius = 0, diagonal = 0;  // of the bounding sphere about the vertices' mean, of the quad
+  // Far-field rule, structure of arrays over its nodes: position, weighted normal x_u x x_v, basis.
+  double x[3][kFarNodes], normal[3][kFarNodes], phi[4][kFarNodes];
+};
+
+QuadFace quad_face(const Vec3* p) {
+  QuadFace q;
+  q.e1 = p[1] - p[0];
+  q.e3 = p[3] - p[0];
+  q.t = p[0] - p[1] + p[2] - p[3];
+  q.n0 = q.e1.cross(q.e3);
+  q.n1 = q.e1.cross(q.t);
+  q.n2 = q.t.cross(q.e3);
+  const Vec3 centre = 0.25 * (p[0] + p[1] + p[2] + p[3]);
+  for (int k = 0; k < 4; ++k) q.radius = std::max(q.radius, (p[k] - centre).norm());
+  q.diagonal = std::max((p[2] - p[0]).norm(), (p[3] - p[1]).norm());
+  double node[4], weight[4];
+  far_rule_1d(node, weight);
+  for (int a = 0, k = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b, ++k) {
+      const double u = node[a], v = node[b];
+      const Vec3 x = p[0] + u * q.e1 + v * q.e3 + u * v * q.t;
+      const Vec3 n = weight[a] * weight[b] * (q.n0 + u * q.n1 + v * q.n2);
+      const Vec4 phi = bilinear_basis(u, v);
+      for (int c = 0; c < 3; ++c) {
+        q.x[c][k] = x[c];
+        q.normal[c][k] = n[c];
+      }
+      for (int c = 0; c < 4; ++c) q.phi[c][k] = phi[c];
+    }
+  return q;
+}
+
+// The far rule's integrated weights, integral of g phi with g = (x - eta) . (x_u x x_v) / |x - eta|^4,
+// two nodes at a time.
+Vec4 far_weights(const QuadFace& q, const Vec3& eta) {
+  Pair sum[4] = {{0, 0}, {0, 0}, {0, 0}, {0, 0}};
+  for (int k = 0; k < kFarNodes; k += 2) {
+    const Pair rx = Pair{q.x[0][k], q.x[0][k + 1]} - eta.x(), ry = Pair{q.x[1][k], q.x[1][k + 1]} - eta.y(),
+               rz = Pair{q.x[2][k], q.x[2][k + 1]} - eta.z();
+    const Pair r2 = rx * rx + ry * ry + rz * rz;
+    const Pair g = (rx * Pair{q.normal[0][k], q.normal[0][k + 1]} + ry * Pair{q.normal[1][k], q.normal[1][k + 1]} +
+                    rz * Pair{q.normal[2][k], q.normal[2][k + 1]}) /
+                   (r2 * r2);
+    for (int c = 0; c < 4; ++c) sum[c] += g * Pair{q.phi[c][k], q.phi[c][k + 1]};
+  }
+  return Vec4(sum[0][0] + sum[0][1], sum[1][0] + sum[1][1], sum[2][0] + sum[2][1], sum[3][0] + sum[3][1]);
+}
+
+// The same by the explicit bilinear basis at every node (the reference).
+Vec4 far_weights_reference(const Vec3* p, const Vec3& eta) {
+  double node[4], weight[4];
+  far_rule_1d(node, weight);
+  Vec4 w = Vec4::Zero();
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) {
+      const double su = node[a], sv = node[b];
+      const Vec4 phi = bilinear_basis(su, sv);
+      const Vec3 x = phi[0] * p[0] + phi[1] * p[1] + phi[2] * p[2] + phi[3] * p[3];
+      const Vec3 dxu = (1 - sv) * (p[1] - p[0]) + sv * (p[2] - p[3]);
+      const Vec3 dxv = (1 - su) * (p[3] - p[0]) + su * (p[2] - p[1]);
+      const Vec3 r = x - eta;
+      w += weight[a] * weight[b] * r.dot(dxu.cross(dxv)) / std::pow(r.squaredNorm(), 2) * phi;
+    }
+  return w;
+}
+
 struct Row {
   std::vector<Vec3> d, u;     // per cage vertex: v_i - eta and its direction (scratch)
   std::vector<Vec3> edge_terms;  // fast: per cage edge, its term of the faces' mean vectors (scratch)
@@ -184,11 +275,98 @@ void check_faces(const Eigen::MatrixXd& CV, const Polygons& F, int samples, cons
   }
 }
 
+// nhat . (integrated weights) by the near rule: the singularity-subtracted graded grid at the
+// projection uv (phi_c, foot: its basis and point).
+template <bool fast>
+double near_along_null(const std::vector<QuadFace>& quads, size_t f, const Vec3* p, const Vec3* d, const Vec3& eta,
+                       const Eigen::Vector2d& uv, const Vec4& phi_c, const Vec3& foot, const Vec4& nhat,
+                       double diagonal, int samples, std::vector<double>& nu, std::vector<double>& wu,
+                       std::vector<double>& nv, std::vector<double>& wv) {
+  // Singularity subtraction: w_i = phi_i(c) S + integral of g (phi_i - phi_i(c)), with the face's total
+  // weight S = S_tangent + integral of (g - g_tangent), g_tangent the integrand of the tangent
+  // parallelogram at the projection c (closed form S_tangent). Both integrands left for the grid
+  // vanish at the peak, so its 1/distance growth near the quad is exact.
+  const Vec3 xu = (1 - uv.y()) * (p[1] - p[0]) + uv.y() * (p[2] - p[3]);
+  const Vec3 xv = (1 - uv.x()) * (p[3] - p[0]) + uv.x() * (p[2] - p[1]);
+  const Vec3 rc = foot - eta;
+  const double hc = rc.dot(xu.cross(xv));  // g_tangent = hc / |rc + xu du + xv dv|^4
+  Vec3 tangent[4];
+  for (int k = 0; k < 4; ++k) {
+    const double cu = (k == 1 || k == 2) ? 1.0 : 0.0, cv = (k >= 2) ? 1.0 : 0.0;
+    tangent[k] = foot + (cu - uv.x()) * xu + (cv - uv.y()) * xv;
+  }
+  const Vec3 tangent_normal = xu.cross(xv);
+  const double s_tangent = fast ? parallelogram_total_weight_fast(tangent, eta, tangent_normal.normalized())
+                                : parallelogram_total_weight(tangent, eta);
+  // The integrals of g nhat.(phi - phi_c) and of g - g_tangent with k intervals per side.
+  auto integrate = [&](int k, double& regular, double& remainder) {
+    graded_rule(uv.x(), k, nu, wu);
+    graded_rule(uv.y(), k, nv, wv);
+    regular = remainder = 0;
+    if (fast) {
+      const QuadFace& q = quads[f];
+      const Vec3 &e1 = q.e1, &e3 = q.e3, &t = q.t, &n0 = q.n0, &n1 = q.n1, &n2 = q.n2;
+      // nhat . phi(u, v) - nhat . phi_c as a bilinear polynomial
+      const double l0 = nhat[0] - nhat.dot(phi_c), lu = nhat[1] - nhat[0], lv = nhat[3] - nhat[0],
+                   luv = nhat[0] - nhat[1] + nhat[2] - nhat[3];
+      for (size_t a = 0; a < nu.size(); ++a) {
+        const double su = nu[a];
+        const Vec3 r0 = d[0] + su * e1, rt = e3 + su * t;  // x - eta = r0 + v rt
+        const Vec3 m0 = n0 + su * n1;                      // normal = m0 + v n2
+        const double c0 = l0 + su * lu, c1 = lv + su * luv;
+        const Vec3 q0 = rc + (su - uv.x()) * xu;           // tangent: q0 + (v - v_c) xv
+        double sum_regular = 0, sum_remainder = 0;
+        grid_row_sums(r0, rt, m0, n2, q0 - uv.y() * xv, xv, c0, c1, hc, nv.data(), wv.data(), nv.size(),
+                      sum_regular, sum_remainder);
+        regular += wu[a] * sum_regular;
+        remainder += wu[a] * sum_remainder;
+      }
+    } else {
+      Vec4 basis_regular = Vec4::Zero();  // the paper's integrated bilinear weights, less phi_c S
+      for (size_t a = 0; a < nu.size(); ++a)
+        for (size_t b = 0; b < nv.size(); ++b) {
+          const double su = nu[a], sv = nv[b], area = wu[a] * wv[b];
+          const Vec4 phi = bilinear_basis(su, sv);
+          const Vec3 x = phi[0] * p[0] + phi[1] * p[1] + phi[2] * p[2] + phi[3] * p[3];
+          const Vec3 dxu = (1 - sv) * (p[1] - p[0]) + sv * (p[2] - p[3]);
+          const Vec3 dxv = (1 - su) * (p[3] - p[0]) + su * (p[2] - p[1]);
+          const Vec3 r = x - eta;
+          const double dist = r.norm();
+          const double g = r.dot(dxu.cross(dxv)) / (dist * dist * dist * dist);
+          const Vec3 q = rc + (su - uv.x()) * xu + (sv - uv.y()) * xv;
+          const double gt = q.dot(xu.cross(xv)) / std::pow(q.squaredNorm(), 2);
+          basis_regular += area * g * (phi - phi_c);
+          remainder += area * (g - gt);
+        }
+      regular = nhat.dot(basis_regular);
+    }
+  };
+  // Adaptive count: `samples` intervals within a quad diagonal of the quad, fewer (at least 1) farther
+  // away, where the integrands are smooth. Where the count steps, the two neighbouring counts are
+  // blended over the last quarter of the step, so W stays smooth.
+  const double wanted = std::min(samples * diagonal / std::max((foot - eta).norm(), 1e-300),
+                                 static_cast<double>(samples));
+  const int k0 = static_cast<int>(wanted);
+  const double blend = k0 >= samples ? 0.0 : std::clamp((wanted - k0 - 0.75) / 0.25, 0.0, 1.0);
+  const double t_blend = blend * blend * (3 - 2 * blend);
+  double regular = 0, remainder = 0;
+  integrate(k0, regular, remainder);
+  if (t_blend > 0) {
+    double regular1 = 0, remainder1 = 0;
+    integrate(k0 + 1, regular1, remainder1);
+    regular += t_blend * (regular1 - regular);
+    remainder += t_blend * (remainder1 - remainder);
+  }
+  const double total = s_tangent + remainder;
+  return nhat.dot(phi_c) * total + regular;
+}
+
+
 // Everything about one point: fills `row` (unnormalised weights, or the final on-surface row).
 // `fast` picks the polynomial-form integrand; the reference evaluates the basis explicitly.
 template <bool fast>
-void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges, const Vec3& eta, int samples,
-                double tol, std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
+void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges,
+                const std::vector<QuadFace>& quads, const Vec3& eta, int samples, double tol, std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
                 Row& row) {
   const Eigen::Index nc = CV.rows();
   row.w.setZero(nc);
@@ -227,104 +405,48 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
       for (int k = 0; k < 3; ++k) row.w[face[k]] += w[k];
       continue;
     }
-    const Eigen::Vector2d uv = bilinear_projection(p[0], p[1], p[2], p[3], eta);
-    const Vec4 phi_c = bilinear_basis(uv.x(), uv.y());
-    const Vec3 foot = phi_c[0] * p[0] + phi_c[1] * p[1] + phi_c[2] * p[2] + phi_c[3] * p[3];
-    if ((foot - eta).norm() <= tol && uv.minCoeff() >= 0 && uv.maxCoeff() <= 1) {
-      row.w.setZero();
-      for (int k = 0; k < 4; ++k) row.w[face[k]] = phi_c[k];
-      row.on_surface = true;
-      return;
+    // Far from the quad (its bounding sphere beyond kFarBegin * samples diagonals) the fixed far rule
+    // takes over, blended smoothly; beyond kFarEnd the projection and the near rule are skipped.
+    const Vec3 to_centre = 0.25 * (d[0] + d[1] + d[2] + d[3]);
+    double radius = 0, diagonal = 0;
+    if (fast) {
+      radius = quads[f].radius;
+      diagonal = quads[f].diagonal;
+    } else {
+      for (int k = 0; k < 4; ++k) radius = std::max(radius, (d[k] - to_centre).norm());
+      diagonal = std::max((p[2] - p[0]).norm(), (p[3] - p[1]).norm());
+    }
+    const double clearance = (to_centre.norm() - radius) / (samples * diagonal);
+    const double far_s = std::clamp((clearance - kFarBegin) / (kFarEnd - kFarBegin), 0.0, 1.0);
+    const double far_t = far_s * far_s * (3 - 2 * far_s);
+    Eigen::Vector2d uv(0.5, 0.5);
+    Vec4 phi_c = Vec4::Constant(0.25);
+    Vec3 foot = Vec3::Zero();
+    if (far_t < 1) {
+      uv = bilinear_projection(p[0], p[1], p[2], p[3], eta);
+      phi_c = bilinear_basis(uv.x(), uv.y());
+      foot = phi_c[0] * p[0] + phi_c[1] * p[1] + phi_c[2] * p[2] + phi_c[3] * p[3];
+      if ((foot - eta).norm() <= tol && uv.minCoeff() >= 0 && uv.maxCoeff() <= 1) {
+        row.w.setZero();
+        for (int k = 0; k < 4; ++k) row.w[face[k]] = phi_c[k];
+        row.on_surface = true;
+        return;
+      }
     }
     const Vec4 N = null_vector(d);
     const double scale = d[0].norm() * d[1].norm() * d[2].norm();
     if (N.cwiseAbs().maxCoeff() <= 1e-14 * scale) continue;  // in a planar quad's plane, beside it
     const Vec3 m = fast ? face_mean_vector(edges, row.edge_terms, f, 4) : spherical_mean_vector(u, 4);
     const Vec4 wp = particular_solution(d, m, N);
-    // Singularity subtraction: w_i = phi_i(c) S + integral of g (phi_i - phi_i(c)), with the face's total
-    // weight S = S_tangent + integral of (g - g_tangent), g_tangent the integrand of the tangent
-    // parallelogram at the projection c (closed form S_tangent). Both integrands left for the grid
-    // vanish at the peak, so its 1/distance growth near the quad is exact.
-    const Vec3 xu = (1 - uv.y()) * (p[1] - p[0]) + uv.y() * (p[2] - p[3]);
-    const Vec3 xv = (1 - uv.x()) * (p[3] - p[0]) + uv.x() * (p[2] - p[1]);
-    const Vec3 rc = foot - eta;
-    const double hc = rc.dot(xu.cross(xv));  // g_tangent = hc / |rc + xu du + xv dv|^4
-    Vec3 tangent[4];
-    for (int k = 0; k < 4; ++k) {
-      const double cu = (k == 1 || k == 2) ? 1.0 : 0.0, cv = (k >= 2) ? 1.0 : 0.0;
-      tangent[k] = foot + (cu - uv.x()) * xu + (cv - uv.y()) * xv;
-    }
-    const Vec3 tangent_normal = xu.cross(xv);
-    const double s_tangent = fast ? parallelogram_total_weight_fast(tangent, eta, tangent_normal.normalized())
-                                  : parallelogram_total_weight(tangent, eta);
     const Vec4 nhat = N.normalized();
-    // The integrals of g nhat.(phi - phi_c) and of g - g_tangent with k intervals per side.
-    auto integrate = [&](int k, double& regular, double& remainder) {
-      graded_rule(uv.x(), k, nu, wu);
-      graded_rule(uv.y(), k, nv, wv);
-      regular = remainder = 0;
-      if (fast) {
-        const Vec3 e1 = p[1] - p[0], e3 = p[3] - p[0], t = p[0] - p[1] + p[2] - p[3];
-        const Vec3 n0 = e1.cross(e3), n1 = e1.cross(t), n2 = t.cross(e3);
-        // nhat . phi(u, v) - nhat . phi_c as a bilinear polynomial
-        const double l0 = nhat[0] - nhat.dot(phi_c), lu = nhat[1] - nhat[0], lv = nhat[3] - nhat[0],
-                     luv = nhat[0] - nhat[1] + nhat[2] - nhat[3];
-        for (size_t a = 0; a < nu.size(); ++a) {
-          const double su = nu[a];
-          const Vec3 r0 = d[0] + su * e1, rt = e3 + su * t;  // x - eta = r0 + v rt
-          const Vec3 m0 = n0 + su * n1;                      // normal = m0 + v n2
-          const double c0 = l0 + su * lu, c1 = lv + su * luv;
-          const Vec3 q0 = rc + (su - uv.x()) * xu;           // tangent: q0 + (v - v_c) xv
-          double sum_regular = 0, sum_remainder = 0;
-          grid_row_sums(r0, rt, m0, n2, q0 - uv.y() * xv, xv, c0, c1, hc, nv.data(), wv.data(), nv.size(),
-                        sum_regular, sum_remainder);
-          regular += wu[a] * sum_regular;
-          remainder += wu[a] * sum_remainder;
-        }
-      } else {
-        Vec4 basis_regular = Vec4::Zero();  // the paper's integrated bilinear weights, less phi_c S
-        for (size_t a = 0; a < nu.size(); ++a)
-          for (size_t b = 0; b < nv.size(); ++b) {
-            const double su = nu[a], sv = nv[b], area = wu[a] * wv[b];
-            const Vec4 phi = bilinear_basis(su, sv);
-            const Vec3 x = phi[0] * p[0] + phi[1] * p[1] + phi[2] * p[2] + phi[3] * p[3];
-            const Vec3 dxu = (1 - sv) * (p[1] - p[0]) + sv * (p[2] - p[3]);
-            const Vec3 dxv = (1 - su) * (p[3] - p[0]) + su * (p[2] - p[1]);
-            const Vec3 r = x - eta;
-            const double dist = r.norm();
-            const double g = r.dot(dxu.cross(dxv)) / (dist * dist * dist * dist);
-            const Vec3 q = rc + (su - uv.x()) * xu + (sv - uv.y()) * xv;
-            const double gt = q.dot(xu.cross(xv)) / std::pow(q.squaredNorm(), 2);
-            basis_regular += area * g * (phi - phi_c);
-            remainder += area * (g - gt);
-          }
-        regular = nhat.dot(basis_regular);
-      }
-    };
-    // Adaptive count: `samples` intervals within a quad diagonal of the quad, fewer (at least 1) farther
-    // away, where the integrands are smooth. Where the count steps, the two neighbouring counts are
-    // blended over the last quarter of the step, so W stays smooth.
-    const double diagonal = std::max((p[2] - p[0]).norm(), (p[3] - p[1]).norm());
-    const double wanted = std::min(samples * diagonal / std::max((foot - eta).norm(), 1e-300),
-                                   static_cast<double>(samples));
-    const int k0 = static_cast<int>(wanted);
-    const double blend = k0 >= samples ? 0.0 : std::clamp((wanted - k0 - 0.75) / 0.25, 0.0, 1.0);
-    const double t_blend = blend * blend * (3 - 2 * blend);
-    double regular = 0, remainder = 0;
-    integrate(k0, regular, remainder);
-    if (t_blend > 0) {
-      double regular1 = 0, remainder1 = 0;
-      integrate(k0 + 1, regular1, remainder1);
-      regular += t_blend * (regular1 - regular);
-      remainder += t_blend * (remainder1 - remainder);
-    }
-    const double total = s_tangent + remainder;
-    const double along_null = nhat.dot(phi_c) * total + regular;  // nhat . (integrated weights)
+    double along_null = 0;  // nhat . (integrated weights)
+    if (far_t > 0) along_null = far_t * nhat.dot(fast ? far_weights(quads[f], eta) : far_weights_reference(p, eta));
+    if (far_t < 1) along_null += (1 - far_t) * near_along_null<fast>(quads, f, p, d, eta, uv, phi_c, foot, nhat, diagonal,
+                                                                     samples, nu, wu, nv, wv);
     const Vec4 w = wp + (along_null - nhat.dot(wp)) * nhat;
     for (int k = 0; k < 4; ++k) row.w[face[k]] += w[k];
   }
 }
-
 void normalise(Row& row) {
   if (!row.on_surface) row.w /= row.w.sum();
 }
@@ -358,12 +480,19 @@ Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Pol
   check_faces(CV, F, samples, "qmvc");
   const double tol = kOnSurface * bbox_diagonal(CV);
   const PolygonEdges edges = polygon_edges(F);
+  std::vector<QuadFace> quads(F.size());  // per face (triangles keep an unused entry)
+  for (size_t f = 0; f < F.size(); ++f)
+    if (F[f].size() == 4) {
+      Vec3 p[4];
+      for (int k = 0; k < 4; ++k) p[k] = CV.row(F[f][k]).transpose();
+      quads[f] = quad_face(p);
+    }
   Eigen::MatrixXd W(P.rows(), CV.rows());
   parallel_chunks(P.rows(), threads, 16, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     std::vector<double> nu, wu, nv, wv;
     Row row;
     for (Eigen::Index i = begin; i < end; ++i) {
-      qmvc_point<true>(CV, F, edges, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+      qmvc_point<true>(CV, F, edges, quads, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
       normalise(row);
       W.row(i) = row.w;
     }
@@ -379,7 +508,7 @@ Eigen::MatrixXd quad_mean_value_coordinates_reference(const Eigen::MatrixXd& CV,
   std::vector<double> nu, wu, nv, wv;
   Row row;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    qmvc_point<false>(CV, F, PolygonEdges{}, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+    qmvc_point<false>(CV, F, PolygonEdges{}, {}, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
     normalise(row);
     W.row(i) = row.w;
   }

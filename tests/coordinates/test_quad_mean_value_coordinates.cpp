@@ -15,6 +15,7 @@
 #include "core/coordinates/cage_binding.h"
 #include "core/coordinates/mean_value_coordinates.h"
 #include "core/coordinates/quad_mean_value_coordinates.h"
+#include "core/geometry/box_cage.h"
 #include "core/geometry/winding_number.h"
 #include "core/geometry/mesh.h"
 #include "tests/cage_samples.h"
@@ -92,6 +93,25 @@ TEST(Qmvc, DefaultAccuracyAgainstConverged) {
     }
     EXPECT_LT(settled, 1e-5);
   }
+}
+
+// A box cage subdivided 3 x 3 x 3 (54 quads, as in bench_polygon_coords): most (point, quad) pairs are
+// far enough for the far-field rule (a fixed Gauss rule without the projection); the fast path still
+// matches the reference and keeps the default accuracy against a converged evaluation, and that
+// accuracy is the near quads' (the same bound as on single-quad faces).
+TEST(Qmvc, FarRuleKeepsTheDefaultAccuracyOnASubdividedBoxCage) {
+  const Mesh cage = cw::make_box_cage(Eigen::AlignedBox3d(Vector3d(0, 0, 0), Vector3d(2, 1, 1.5)), 3);
+  ASSERT_EQ(cage.F.size(), 54u);
+  const MatrixXd P = sample_points(cage, 150, true, 7);
+  const MatrixXd W = cw::quad_mean_value_coordinates(cage.V, cage.F, P);
+  EXPECT_LT((W - cw::quad_mean_value_coordinates_reference(cage.V, cage.F, P)).cwiseAbs().maxCoeff(), 1e-11);
+  expect_coordinates(W, cage.V, P, 1e-12, "box cage");
+  const MatrixXd converged = cw::quad_mean_value_coordinates_reference(cage.V, cage.F, P, 32);
+  const double err = (W - converged).cwiseAbs().maxCoeff();
+  const double err4 = (cw::quad_mean_value_coordinates(cage.V, cage.F, P, 4) - converged).cwiseAbs().maxCoeff();
+  std::printf("qmvc 54-quad box: max |W - W_converged| = %.3g (2 samples), %.3g (4 samples)\n", err, err4);
+  EXPECT_LT(err, 2.85e-3);  // 2.69e-3 without the far rule; 2.91e-3 with it from 0.02 diagonals
+  EXPECT_LT(err4, 4.3e-4);  // 4.01e-4 without the far rule
 }
 
 // Planar rectangles (the unit cube): triangulated MVC and QMVC satisfy the same per-face mean vector
