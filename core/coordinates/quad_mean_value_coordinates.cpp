@@ -4,12 +4,18 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
 #include "core/base/error.h"
 #include "core/base/thread_count.h"
 #include "core/coordinates/spherical_polygon.h"
+#include "core/weights/weight_matrix.h"  // simd_avx2_enabled
+
+// The AVX2 far rule passes 32-byte vectors between always-inlined helpers; GCC warns about the ABI of
+// such (never emitted) calls, hence file scope.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace cw {
 namespace {
@@ -112,27 +118,57 @@ double parallelogram_total_weight_fast(const Vec3* q, const Vec3& eta, const Vec
   return spherical_mean_vector(u, 4).dot(normal) / h;
 }
 
-// One row of the fast grid, two nodes v at a time (the rule has two Gauss nodes per interval): with
+// One row of the fast grid, `Lanes` nodes v at a time (count is a multiple of the lanes): with
 // x - eta = r0 + v rt, the normal m0 + v n2 and the tangent q0 + v xv,
 //   regular   += wv g (c0 + v c1),   remainder += wv (g - hc / |q|^4),   g = (x - eta) . normal / |x - eta|^4,
-// with one division per node.
+// with one division per node. Always inlined, so each caller's instruction set compiles it.
 typedef double Pair __attribute__((vector_size(16)));
-void grid_row_sums(const Vec3& r0, const Vec3& rt, const Vec3& m0, const Vec3& n2, const Vec3& q0, const Vec3& xv,
-                   double c0, double c1, double hc, const double* nv, const double* wv, size_t count,
-                   double& regular, double& remainder) {
-  Pair sum_regular = {0, 0}, sum_remainder = {0, 0};
-  for (size_t b = 0; b + 1 < count; b += 2) {
-    const Pair v = {nv[b], nv[b + 1]}, weight = {wv[b], wv[b + 1]};
-    const Pair rx = r0.x() + v * rt.x(), ry = r0.y() + v * rt.y(), rz = r0.z() + v * rt.z();
-    const Pair qx = q0.x() + v * xv.x(), qy = q0.y() + v * xv.y(), qz = q0.z() + v * xv.z();
-    const Pair r2 = rx * rx + ry * ry + rz * rz, q2 = qx * qx + qy * qy + qz * qz;
-    const Pair r4 = r2 * r2, q4 = q2 * q2, inv = weight / (r4 * q4);
-    const Pair g = (rx * (m0.x() + v * n2.x()) + ry * (m0.y() + v * n2.y()) + rz * (m0.z() + v * n2.z())) * q4;
+typedef double Lanes4 __attribute__((vector_size(32)));
+template <class Lanes>
+__attribute__((always_inline)) inline Lanes load_lanes(const double* v) {
+  Lanes out;
+  std::memcpy(&out, v, sizeof out);
+  return out;
+}
+template <class Lanes>
+__attribute__((always_inline)) inline void grid_row_sums_lanes(const Vec3& r0, const Vec3& rt, const Vec3& m0,
+                                                               const Vec3& n2, const Vec3& q0, const Vec3& xv,
+                                                               double c0, double c1, double hc, const double* nv,
+                                                               const double* wv, size_t count, double& regular,
+                                                               double& remainder) {
+  constexpr size_t L = sizeof(Lanes) / sizeof(double);
+  Lanes sum_regular = {}, sum_remainder = {};
+  for (size_t b = 0; b + L <= count; b += L) {
+    const Lanes v = load_lanes<Lanes>(nv + b), weight = load_lanes<Lanes>(wv + b);
+    const Lanes rx = r0.x() + v * rt.x(), ry = r0.y() + v * rt.y(), rz = r0.z() + v * rt.z();
+    const Lanes qx = q0.x() + v * xv.x(), qy = q0.y() + v * xv.y(), qz = q0.z() + v * xv.z();
+    const Lanes r2 = rx * rx + ry * ry + rz * rz, q2 = qx * qx + qy * qy + qz * qz;
+    const Lanes r4 = r2 * r2, q4 = q2 * q2, inv = weight / (r4 * q4);
+    const Lanes g = (rx * (m0.x() + v * n2.x()) + ry * (m0.y() + v * n2.y()) + rz * (m0.z() + v * n2.z())) * q4;
     sum_regular += inv * g * (c0 + v * c1);
     sum_remainder += inv * (g - hc * r4);
   }
-  regular = sum_regular[0] + sum_regular[1];
-  remainder = sum_remainder[0] + sum_remainder[1];
+  regular = remainder = 0;
+  for (size_t l = 0; l < L; ++l) {
+    regular += sum_regular[l];
+    remainder += sum_remainder[l];
+  }
+}
+
+__attribute__((target("avx2,fma"))) void grid_row_sums_avx2(const Vec3& r0, const Vec3& rt, const Vec3& m0,
+                                                            const Vec3& n2, const Vec3& q0, const Vec3& xv, double c0,
+                                                            double c1, double hc, const double* nv, const double* wv,
+                                                            size_t count, double& regular, double& remainder) {
+  grid_row_sums_lanes<Lanes4>(r0, rt, m0, n2, q0, xv, c0, c1, hc, nv, wv, count, regular, remainder);
+}
+
+void grid_row_sums(bool avx2, const Vec3& r0, const Vec3& rt, const Vec3& m0, const Vec3& n2, const Vec3& q0,
+                   const Vec3& xv, double c0, double c1, double hc, const double* nv, const double* wv, size_t count,
+                   double& regular, double& remainder) {
+  if (avx2 && count % 4 == 0)
+    grid_row_sums_avx2(r0, rt, m0, n2, q0, xv, c0, c1, hc, nv, wv, count, regular, remainder);
+  else
+    grid_row_sums_lanes<Pair>(r0, rt, m0, n2, q0, xv, c0, c1, hc, nv, wv, count, regular, remainder);
 }
 
 // Far field: a quad whose bounding sphere (centre, radius) is more than kFarBegin * samples diagonals
@@ -193,19 +229,30 @@ QuadFace quad_face(const Vec3* p) {
 }
 
 // The far rule's integrated weights, integral of g phi with g = (x - eta) . (x_u x x_v) / |x - eta|^4,
-// two nodes at a time.
-Vec4 far_weights(const QuadFace& q, const Vec3& eta) {
-  Pair sum[4] = {{0, 0}, {0, 0}, {0, 0}, {0, 0}};
-  for (int k = 0; k < kFarNodes; k += 2) {
-    const Pair rx = Pair{q.x[0][k], q.x[0][k + 1]} - eta.x(), ry = Pair{q.x[1][k], q.x[1][k + 1]} - eta.y(),
-               rz = Pair{q.x[2][k], q.x[2][k + 1]} - eta.z();
-    const Pair r2 = rx * rx + ry * ry + rz * rz;
-    const Pair g = (rx * Pair{q.normal[0][k], q.normal[0][k + 1]} + ry * Pair{q.normal[1][k], q.normal[1][k + 1]} +
-                    rz * Pair{q.normal[2][k], q.normal[2][k + 1]}) /
-                   (r2 * r2);
-    for (int c = 0; c < 4; ++c) sum[c] += g * Pair{q.phi[c][k], q.phi[c][k + 1]};
+// over the nodes `Lanes` at a time (always inlined, so each caller's instruction set compiles it).
+template <class Lanes>
+__attribute__((always_inline)) inline Vec4 far_weights_lanes(const QuadFace& q, const Vec3& eta) {
+  constexpr int L = sizeof(Lanes) / sizeof(double);
+  const auto at = load_lanes<Lanes>;
+  Lanes sum[4] = {};
+  for (int k = 0; k < kFarNodes; k += L) {
+    const Lanes rx = at(&q.x[0][k]) - eta.x(), ry = at(&q.x[1][k]) - eta.y(), rz = at(&q.x[2][k]) - eta.z();
+    const Lanes r2 = rx * rx + ry * ry + rz * rz;
+    const Lanes g = (rx * at(&q.normal[0][k]) + ry * at(&q.normal[1][k]) + rz * at(&q.normal[2][k])) / (r2 * r2);
+    for (int c = 0; c < 4; ++c) sum[c] += g * at(&q.phi[c][k]);
   }
-  return Vec4(sum[0][0] + sum[0][1], sum[1][0] + sum[1][1], sum[2][0] + sum[2][1], sum[3][0] + sum[3][1]);
+  Vec4 w = Vec4::Zero();
+  for (int c = 0; c < 4; ++c)
+    for (int l = 0; l < L; ++l) w[c] += sum[c][l];
+  return w;
+}
+
+__attribute__((target("avx2,fma"))) Vec4 far_weights_avx2(const QuadFace& q, const Vec3& eta) {
+  return far_weights_lanes<Lanes4>(q, eta);
+}
+
+Vec4 far_weights(const QuadFace& q, const Vec3& eta, bool avx2) {
+  return avx2 ? far_weights_avx2(q, eta) : far_weights_lanes<Pair>(q, eta);
 }
 
 // The same by the explicit bilinear basis at every node (the reference).
@@ -278,7 +325,7 @@ void check_faces(const Eigen::MatrixXd& CV, const Polygons& F, int samples, cons
 // nhat . (integrated weights) by the near rule: the singularity-subtracted graded grid at the
 // projection uv (phi_c, foot: its basis and point).
 template <bool fast>
-double near_along_null(const std::vector<QuadFace>& quads, size_t f, const Vec3* p, const Vec3* d, const Vec3& eta,
+double near_along_null(const std::vector<QuadFace>& quads, bool avx2, size_t f, const Vec3* p, const Vec3* d, const Vec3& eta,
                        const Eigen::Vector2d& uv, const Vec4& phi_c, const Vec3& foot, const Vec4& nhat,
                        double diagonal, int samples, std::vector<double>& nu, std::vector<double>& wu,
                        std::vector<double>& nv, std::vector<double>& wv) {
@@ -316,7 +363,7 @@ double near_along_null(const std::vector<QuadFace>& quads, size_t f, const Vec3*
         const double c0 = l0 + su * lu, c1 = lv + su * luv;
         const Vec3 q0 = rc + (su - uv.x()) * xu;           // tangent: q0 + (v - v_c) xv
         double sum_regular = 0, sum_remainder = 0;
-        grid_row_sums(r0, rt, m0, n2, q0 - uv.y() * xv, xv, c0, c1, hc, nv.data(), wv.data(), nv.size(),
+        grid_row_sums(avx2, r0, rt, m0, n2, q0 - uv.y() * xv, xv, c0, c1, hc, nv.data(), wv.data(), nv.size(),
                       sum_regular, sum_remainder);
         regular += wu[a] * sum_regular;
         remainder += wu[a] * sum_remainder;
@@ -366,7 +413,7 @@ double near_along_null(const std::vector<QuadFace>& quads, size_t f, const Vec3*
 // `fast` picks the polynomial-form integrand; the reference evaluates the basis explicitly.
 template <bool fast>
 void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges,
-                const std::vector<QuadFace>& quads, const Vec3& eta, int samples, double tol, std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
+                const std::vector<QuadFace>& quads, bool avx2, const Vec3& eta, int samples, double tol, std::vector<double>& nu, std::vector<double>& wu, std::vector<double>& nv, std::vector<double>& wv,
                 Row& row) {
   const Eigen::Index nc = CV.rows();
   row.w.setZero(nc);
@@ -440,8 +487,8 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
     const Vec4 wp = particular_solution(d, m, N);
     const Vec4 nhat = N.normalized();
     double along_null = 0;  // nhat . (integrated weights)
-    if (far_t > 0) along_null = far_t * nhat.dot(fast ? far_weights(quads[f], eta) : far_weights_reference(p, eta));
-    if (far_t < 1) along_null += (1 - far_t) * near_along_null<fast>(quads, f, p, d, eta, uv, phi_c, foot, nhat, diagonal,
+    if (far_t > 0) along_null = far_t * nhat.dot(fast ? far_weights(quads[f], eta, avx2) : far_weights_reference(p, eta));
+    if (far_t < 1) along_null += (1 - far_t) * near_along_null<fast>(quads, avx2, f, p, d, eta, uv, phi_c, foot, nhat, diagonal,
                                                                      samples, nu, wu, nv, wv);
     const Vec4 w = wp + (along_null - nhat.dot(wp)) * nhat;
     for (int k = 0; k < 4; ++k) row.w[face[k]] += w[k];
@@ -487,12 +534,13 @@ Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Pol
       for (int k = 0; k < 4; ++k) p[k] = CV.row(F[f][k]).transpose();
       quads[f] = quad_face(p);
     }
+  const bool avx2 = simd_avx2_enabled();
   Eigen::MatrixXd W(P.rows(), CV.rows());
   parallel_chunks(P.rows(), threads, 16, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     std::vector<double> nu, wu, nv, wv;
     Row row;
     for (Eigen::Index i = begin; i < end; ++i) {
-      qmvc_point<true>(CV, F, edges, quads, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+      qmvc_point<true>(CV, F, edges, quads, avx2, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
       normalise(row);
       W.row(i) = row.w;
     }
@@ -508,7 +556,7 @@ Eigen::MatrixXd quad_mean_value_coordinates_reference(const Eigen::MatrixXd& CV,
   std::vector<double> nu, wu, nv, wv;
   Row row;
   for (Eigen::Index i = 0; i < P.rows(); ++i) {
-    qmvc_point<false>(CV, F, PolygonEdges{}, {}, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
+    qmvc_point<false>(CV, F, PolygonEdges{}, {}, false, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
     normalise(row);
     W.row(i) = row.w;
   }
