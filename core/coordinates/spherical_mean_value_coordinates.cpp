@@ -72,7 +72,7 @@ bool on_face_weights(const Eigen::MatrixXd& CV, const std::vector<int>& face, co
 // Per-thread scratch of smvc_point (sized once per thread, no allocation per point).
 struct Scratch {
   std::vector<Vec3> u, fu, across;     // per cage vertex: direction from eta; per face vertex: it, s x it
-  std::vector<double> r, mu, sine_of;  // per cage vertex: distance; per face vertex: mu_k, |s x u_k|
+  std::vector<double> r, inv_r, mu, sine_of;  // per cage vertex: distance, its inverse; per face vertex: mu_k, |s x u_k|
   std::vector<Vec3> edge_terms;        // fast: per cage edge, its term of the faces' mean vectors
 };
 
@@ -97,11 +97,12 @@ template <bool fast>
 void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges& edges, const Vec3& eta, double tol,
                 Scratch& scratch, Eigen::RowVectorXd& row) {
   std::vector<Vec3>&u = scratch.u, &fu = scratch.fu, &across = scratch.across;
-  std::vector<double>&r = scratch.r, &mu = scratch.mu, &sine_of = scratch.sine_of;
+  std::vector<double>&r = scratch.r, &inv_r = scratch.inv_r, &mu = scratch.mu, &sine_of = scratch.sine_of;
   const Eigen::Index nc = CV.rows();
   row.setZero(nc);
   u.resize(static_cast<size_t>(nc));
   r.resize(static_cast<size_t>(nc));
+  inv_r.resize(static_cast<size_t>(nc));
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Vec3 d = CV.row(i).transpose() - eta;
     r[static_cast<size_t>(i)] = d.norm();
@@ -109,7 +110,8 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
       row[i] = 1;
       return;
     }
-    u[static_cast<size_t>(i)] = d / r[static_cast<size_t>(i)];
+    inv_r[static_cast<size_t>(i)] = 1 / r[static_cast<size_t>(i)];
+    u[static_cast<size_t>(i)] = d * inv_r[static_cast<size_t>(i)];
   }
   if (fast) edge_mean_terms(edges, u, scratch.edge_terms);  // each edge once, for both of its faces
   for (size_t f = 0; f < F.size(); ++f) {
@@ -186,8 +188,8 @@ void smvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
       }
       continue;
     }
-    for (int k = 0; k < n; ++k)
-      row[face[k]] += mlen * mu[static_cast<size_t>(k)] / denominator / r[static_cast<size_t>(face[k])];
+    const double scale = mlen / denominator;  // one division per face, not two per vertex
+    for (int k = 0; k < n; ++k) row[face[k]] += scale * mu[static_cast<size_t>(k)] * inv_r[static_cast<size_t>(face[k])];
   }
   row /= row.sum();
 }

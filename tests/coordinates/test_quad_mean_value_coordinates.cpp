@@ -18,6 +18,7 @@
 #include "core/geometry/box_cage.h"
 #include "core/geometry/winding_number.h"
 #include "core/geometry/mesh.h"
+#include "core/weights/weight_matrix.h"
 #include "tests/cage_samples.h"
 #include "tests/test_meshes.h"
 #include "tests/test_util.h"
@@ -106,6 +107,10 @@ TEST(Qmvc, FarRuleKeepsTheDefaultAccuracyOnASubdividedBoxCage) {
   const MatrixXd W = cw::quad_mean_value_coordinates(cage.V, cage.F, P);
   EXPECT_LT((W - cw::quad_mean_value_coordinates_reference(cage.V, cage.F, P)).cwiseAbs().maxCoeff(), 1e-11);
   expect_coordinates(W, cage.V, P, 1e-12, "box cage");
+  cw::set_simd_baseline_only(true);  // the SSE2 fallback of the AVX2 kernels gives the same W
+  const MatrixXd baseline = cw::quad_mean_value_coordinates(cage.V, cage.F, P);
+  cw::set_simd_baseline_only(false);
+  EXPECT_LT((W - baseline).cwiseAbs().maxCoeff(), 1e-13);
   const MatrixXd converged = cw::quad_mean_value_coordinates_reference(cage.V, cage.F, P, 32);
   const double err = (W - converged).cwiseAbs().maxCoeff();
   const double err4 = (cw::quad_mean_value_coordinates(cage.V, cage.F, P, 4) - converged).cwiseAbs().maxCoeff();
