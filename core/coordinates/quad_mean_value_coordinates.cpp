@@ -74,11 +74,11 @@ Vec4 particular_solution(const Vec3* d, const Vec3& m, const Vec4& N) {
   for (int k = 0; k < 4; ++k)
     if (k != j) idx[n++] = k;
   const Vec3 &a = d[idx[0]], &b = d[idx[1]], &c = d[idx[2]];
-  const double det = det3(a, b, c);
+  const double inv_det = 1 / det3(a, b, c);
   Vec4 w = Vec4::Zero();
-  w[idx[0]] = det3(m, b, c) / det;
-  w[idx[1]] = det3(a, m, c) / det;
-  w[idx[2]] = det3(a, b, m) / det;
+  w[idx[0]] = det3(m, b, c) * inv_det;
+  w[idx[1]] = det3(a, m, c) * inv_det;
+  w[idx[2]] = det3(a, b, m) * inv_det;
   return w;
 }
 
@@ -275,6 +275,7 @@ Vec4 far_weights_reference(const Vec3* p, const Vec3& eta) {
 
 struct Row {
   std::vector<Vec3> d, u;     // per cage vertex: v_i - eta and its direction (scratch)
+  std::vector<double> r;      // per cage vertex: |v_i - eta| (scratch)
   std::vector<Vec3> edge_terms;  // fast: per cage edge, its term of the faces' mean vectors (scratch)
   Eigen::RowVectorXd w;
   bool on_surface = false;  // w is final (an interpolation on a vertex or face), not to be normalised
@@ -420,6 +421,7 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
   row.on_surface = false;
   row.d.resize(static_cast<size_t>(nc));
   row.u.resize(static_cast<size_t>(nc));
+  row.r.resize(static_cast<size_t>(nc));
   for (Eigen::Index i = 0; i < nc; ++i) {
     const Vec3 di = CV.row(i).transpose() - eta;
     const double r = di.norm();
@@ -430,6 +432,7 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
     }
     row.d[static_cast<size_t>(i)] = di;
     row.u[static_cast<size_t>(i)] = di / r;
+    row.r[static_cast<size_t>(i)] = r;
   }
   if (fast) edge_mean_terms(edges, row.u, row.edge_terms);  // each edge once, for both of its faces
   for (size_t f = 0; f < F.size(); ++f) {
@@ -481,7 +484,8 @@ void qmvc_point(const Eigen::MatrixXd& CV, const Polygons& F, const PolygonEdges
       }
     }
     const Vec4 N = null_vector(d);
-    const double scale = d[0].norm() * d[1].norm() * d[2].norm();
+    const double scale = row.r[static_cast<size_t>(face[0])] * row.r[static_cast<size_t>(face[1])] *
+                         row.r[static_cast<size_t>(face[2])];
     if (N.cwiseAbs().maxCoeff() <= 1e-14 * scale) continue;  // in a planar quad's plane, beside it
     const Vec3 m = fast ? face_mean_vector(edges, row.edge_terms, f, 4) : spherical_mean_vector(u, 4);
     const Vec4 wp = particular_solution(d, m, N);
