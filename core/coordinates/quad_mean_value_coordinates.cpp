@@ -543,11 +543,15 @@ Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Pol
   parallel_chunks(P.rows(), threads, 16, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     std::vector<double> nu, wu, nv, wv;
     Row row;
+    // The chunk's rows first, then into W a column at a time: W is column-major, and a row written
+    // straight into it touches one cache line per cage vertex.
+    Eigen::MatrixXd block(end - begin, CV.rows());
     for (Eigen::Index i = begin; i < end; ++i) {
       qmvc_point<true>(CV, F, edges, quads, avx2, P.row(i).transpose(), samples, tol, nu, wu, nv, wv, row);
       normalise(row);
-      W.row(i) = row.w;
+      block.row(i - begin) = row.w;
     }
+    W.middleRows(begin, end - begin) = block;
   });
   return W;
 }

@@ -17,7 +17,9 @@
 // parallelogram at the projection has a closed-form integral, and only the differences go to the
 // grid, so near-surface points keep their accuracy. Quads farther than a quad diagonal get fewer
 // intervals (down to one unsplit interval beyond `samples` diagonals), blended where the count steps
-// so W stays smooth.
+// so W stays smooth. Far quads (eta beyond 0.2 `samples` diagonals of the quad's bounding sphere) skip
+// the projection and the subtraction: a fixed 4 x 4 Gauss rule on the whole quad, blended in up to 0.34
+// (on a 54-quad box cage most pairs, with max |W - W_converged| unchanged to 3 digits).
 // Default accuracy: max |W - W_converged| ~4e-3 on unit-cube-like test cages (test_quad_mean_value_
 // coordinates prints the table); 4 samples ~8e-4, 16 ~5e-5.
 #include <Eigen/Core>
@@ -29,7 +31,8 @@ namespace cw {
 
 constexpr int kQmvcDefaultSamples = 2;  // 4 Gauss nodes per side, as the paper's 4 samples
 
-// Fast evaluation: per-face polynomial forms of the integrand, threads over the points (0 = all
+// Fast evaluation: per-face polynomial forms of the integrand and per-face constants computed once,
+// AVX2 over the integration nodes where the CPU has it, threads over the points (0 = all
 // hardware threads), progress as in mean_value_coordinates.h. Throws cw::Error for a face that is not
 // a triangle or a quad, or samples outside [1, 256].
 Eigen::MatrixXd quad_mean_value_coordinates(const Eigen::MatrixXd& CV, const Polygons& F, const Eigen::MatrixXd& P,

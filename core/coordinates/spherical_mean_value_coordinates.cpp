@@ -220,10 +220,12 @@ Eigen::MatrixXd spherical_mean_value_coordinates(const Eigen::MatrixXd& CV, cons
   parallel_chunks(P.rows(), threads, 32, progress, [&](Eigen::Index begin, Eigen::Index end, int) {
     Scratch scratch;
     Eigen::RowVectorXd row;
+    Eigen::MatrixXd block(end - begin, CV.rows());  // written into column-major W a column at a time
     for (Eigen::Index i = begin; i < end; ++i) {
       smvc_point<true>(CV, F, edges, P.row(i).transpose(), tol, scratch, row);
-      W.row(i) = row;
+      block.row(i - begin) = row;
     }
+    W.middleRows(begin, end - begin) = block;
   });
   return W;
 }
