@@ -177,7 +177,7 @@ void grid_row_sums(bool avx2, const Vec3& r0, const Vec3& rt, const Vec3& m0, co
 // kFarEnd the two rules are blended smoothly, beyond kFarEnd the near rule is not evaluated at all.
 // On 54-quad box cages (test_quad_mean_value_coordinates, bench_polygon_coords) max |W - W_converged|
 // stays what the near rule alone gives, to 3 digits, and the near rule is skipped for most pairs.
-constexpr double kFarBegin = 0.1, kFarEnd = 0.17;
+constexpr double kFarBegin = 0.06, kFarEnd = 0.12;
 constexpr int kFarNodes = 16;
 
 // 4-point Gauss-Legendre on [0, 1]: nodes and weights.
