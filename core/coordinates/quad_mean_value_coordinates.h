@@ -19,8 +19,8 @@
 // intervals (down to one unsplit interval beyond `samples` diagonals), blended where the count steps
 // so W stays smooth. Far quads (eta more than 0.12 x `samples` quad diagonals from the quad's bounding
 // sphere) skip the projection and the subtraction: a fixed 4 x 4 Gauss rule on the whole quad, blended
-// in from 0.06 x `samples` (on the 54-quad box cage of bench_polygon_coords 89% of the pairs, max |W - W_converged| unchanged
-// to 3 digits).
+// in from 0.06 x `samples` (89% of the pairs on the 54-quad box cage of bench_polygon_coords; max
+// |W - W_converged| unchanged to 3 digits).
 // Default accuracy: max |W - W_converged| ~4e-3 on unit-cube-like test cages (test_quad_mean_value_
 // coordinates prints the table); 4 samples ~8e-4, 16 ~5e-5.
 #include <Eigen/Core>
