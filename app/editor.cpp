@@ -591,18 +591,27 @@ void Editor::upload_stack_deformation() {
   shown_skin_.reset();
 }
 
-// The cage binding's W (or its top-16 while dragging, plus offsets) once per binding, C per pose.
+// The cage binding's W once per binding and C per pose; for a big dense W (fast_gpu_weights) the
+// drag weights instead: the GPU draws B + W_M (C_M - C0_M) with B = W C0 from the CPU.
 void Editor::upload_cage_binding() {
   const CageBinding& binding = *scene_.binding;
   const bool fast = fast_gpu_weights(binding);
-  if (shown_binding_ != scene_.binding || fast != bool(drag_weights_)) {
-    if (fast && drag_weights_for_ != scene_.binding) {
-      drag_weights_for_ = scene_.binding;  // kept across switches to a stack or skin and back
-      drag_weights_ = std::make_shared<const WeightMatrix>(binding.W.top_k(kDragTopK, true, scene_.cage->V.rows()));
+  if (shown_binding_ != scene_.binding || fast != drag_fast_) {
+    drag_fast_ = fast;
+    drag_columns_.clear();
+    base_controls_.resize(0, 3);
+    base_positions_.resize(0, 3);
+    if (fast) {
+      if (drag_floor_for_ != scene_.binding) {  // kept across switches to a stack or skin and back
+        drag_floor_ = binding.W.row_kth_magnitudes(kDragTopK);
+        drag_floor_for_ = scene_.binding;
+      }
+      renderer_.set_weights(WeightMatrix::from_sparse(SparseRowMatrix(binding.W.rows(), 1)));  // no column yet
+    } else {
+      drag_floor_ = Eigen::VectorXf();
+      drag_floor_for_.reset();
+      renderer_.set_weights(binding.W);
     }
-    if (!fast) drag_weights_.reset(), drag_weights_for_.reset();
-    renderer_.set_weights(fast ? *drag_weights_ : binding.W);
-    offsets_controls_.resize(0, 3);
     shown_binding_ = scene_.binding;
     shown_skin_.reset();
     shown_heatmap_column_ = -2;
@@ -612,17 +621,49 @@ void Editor::upload_cage_binding() {
     shown_poisson_ratio_ = scene_.bind_options.poisson_ratio;
     positions_dirty_ = true;
   }
-  if (positions_dirty_ || drag_weights_) {
-    const Eigen::MatrixXd C = binding.controls(scene_.posed_cage, scene_.bind_options.poisson_ratio);
-    if (positions_dirty_) renderer_.set_controls(C);
-    // Refreshed when no handle drag is live, and once at the start of a drag that began before
-    // this binding was shown.
-    if (drag_weights_ && ((!dragging_tool(Tool::Cage) && !transform_) || offsets_controls_.rows() == 0) &&
-        (offsets_controls_.rows() != C.rows() || offsets_controls_ != C)) {
-      renderer_.set_vertex_offsets(binding.W.apply(C) - drag_weights_->apply(C));
-      offsets_controls_ = C;
-    }
+  if (!positions_dirty_ && !fast) return;
+  const Eigen::MatrixXd C = binding.controls(scene_.posed_cage, scene_.bind_options.poisson_ratio);
+  if (fast) upload_drag_weights(binding, C);
+  else if (positions_dirty_) renderer_.set_controls(C);
+}
+
+// Fast GPU weights. Without a live handle drag (and at the start of one that began before this binding
+// was shown) C0 = C and B = W C exactly. During a drag, M holds the controls moved since C0, their
+// columns kept where a weight is among its vertex's 16 largest (drag_floor_): one uploaded column per
+// moved handle, and only the vertices those weights reach are re-deformed (Renderer's partial updates).
+// A drag moving more than kDragTopK controls re-bases every frame (B = W C, nothing truncated).
+void Editor::upload_drag_weights(const CageBinding& binding, const Eigen::MatrixXd& C) {
+  const bool live = dragging_tool(Tool::Cage) || transform_;
+  const auto rebase = [&] {
+    base_controls_ = C;
+    base_positions_ = binding.W.apply(C);
+    renderer_.set_vertex_offsets(base_positions_);
+    renderer_.set_controls(Eigen::MatrixXd::Zero(std::max<Eigen::Index>(1, Eigen::Index(drag_columns_.size())), 3));
+  };
+  if (!live) drag_columns_started_ = false;
+  if (base_controls_.rows() != C.rows() || (!live && base_controls_ != C)) return rebase();
+  if (!live) return;
+  std::vector<Eigen::Index> moved;
+  for (Eigen::Index j = 0; j < C.rows(); ++j)
+    if (C.row(j) != base_controls_.row(j)) moved.push_back(j);
+  if (moved.empty()) return;
+  // A new drag starts from its own columns; within a drag they only grow.
+  std::vector<Eigen::Index> columns = moved;
+  if (drag_columns_started_) {
+    columns.insert(columns.end(), drag_columns_.begin(), drag_columns_.end());
+    std::sort(columns.begin(), columns.end());
+    columns.erase(std::unique(columns.begin(), columns.end()), columns.end());
   }
+  drag_columns_started_ = true;
+  if (columns.size() > static_cast<size_t>(kDragTopK)) return rebase();
+  if (!std::includes(drag_columns_.begin(), drag_columns_.end(), columns.begin(), columns.end())) {
+    drag_columns_ = columns;
+    renderer_.set_weights(WeightMatrix::from_sparse(binding.W.columns_at_least(drag_columns_, drag_floor_)));
+    renderer_.set_vertex_offsets(base_positions_);
+  }
+  Eigen::MatrixXd delta(drag_columns_.size(), 3);
+  for (size_t k = 0; k < drag_columns_.size(); ++k) delta.row(Eigen::Index(k)) = C.row(drag_columns_[k]) - base_controls_.row(drag_columns_[k]);
+  renderer_.set_controls(delta);
 }
 
 // The heatmap: the pending pull's falloff, else the weight column of the selected handle, bone or
@@ -653,7 +694,7 @@ void Editor::sync_heatmap(bool usable, bool use_stack, bool skinned) {
                  : -1;
   }
   if (shown_heatmap_column_ != -3 && column != shown_heatmap_column_) {
-    if (column >= 0 && drag_weights_ && shown_binding_ && !use_stack && !skinned) {
+    if (column >= 0 && drag_fast_ && shown_binding_ && !use_stack && !skinned) {
       // The GPU holds truncated weights: show the binding's own column.
       const Eigen::VectorXd values = shown_binding_->W.column(column);
       renderer_.set_heatmap_values(values, std::min(0.0, values.minCoeff()), values.maxCoeff());
@@ -1152,7 +1193,7 @@ bool Editor::run_view_script_command(const ScriptCommand& c) {
     gpu_weights_mode_ = c.text == "fast" ? GpuWeights::Fast : c.text == "exact" ? GpuWeights::Exact : GpuWeights::Auto;
   } else if (v == "expect-gpu-weights") {
     settle_frames(1);
-    const std::string held = drag_weights_ ? "top-" + std::to_string(kDragTopK) : "full";
+    const std::string held = drag_fast_ ? "top-" + std::to_string(kDragTopK) : "full";
     if (held != c.text) throw Error("expected GPU weights " + c.text + ", the renderer holds " + held);
   } else if (v == "compare") {
     std::istringstream words(c.text);

@@ -330,21 +330,26 @@ class Editor {
   std::vector<int> shown_selection_;
   bool positions_dirty_ = true;
 
-  // GPU weights of the cage binding. Fast: the GPU holds W's top-16 per vertex plus per-vertex
-  // offsets W C0 - W_16 C0, refreshed whenever no handle drag is live, so a drag uploads only C
-  // (errs only by the truncated part of C - C0) and every still frame shows W C exactly
-  // (Renderer::set_vertex_offsets). Auto: fast for dense W of more than exact_gpu_weight_limit()
-  // weights: 1M on a software rasteriser (llvmpipe runs W C on one CPU thread; with top-16 a handle
-  // drag re-deforms only the vertices it reaches), 32M on a GPU (where only memory matters).
+  // GPU weights of the cage binding. Fast: the GPU draws B + W_M (C_M - C0_M), B = W C0 computed on
+  // the CPU from W whenever no handle drag is live (so every still frame shows W C exactly, and W is
+  // held once, on the CPU), W_M the columns of the controls a drag moves, each weight kept where it is
+  // among its vertex's 16 largest (errs only by the dropped part of those columns times C - C0).
+  // Auto: fast for dense W of more than exact_gpu_weight_limit() weights: 1M on a software
+  // rasteriser (llvmpipe runs the deform pass on one CPU thread; a handle drag re-deforms only the
+  // vertices its column reaches), 32M on a GPU (where only memory matters).
  public:
   enum class GpuWeights { Auto, Exact, Fast };
   long long exact_gpu_weight_limit() const;
   static constexpr int kDragTopK = 16;
  private:
   GpuWeights gpu_weights_mode_ = GpuWeights::Auto;
-  std::shared_ptr<const WeightMatrix> drag_weights_;  // W_16 while fast; null: the GPU holds W
-  std::shared_ptr<const CageBinding> drag_weights_for_;
-  Eigen::MatrixXd offsets_controls_;                   // the C0 of the uploaded offsets
+  bool drag_fast_ = false;                         // the GPU holds drag weights, not W
+  Eigen::VectorXf drag_floor_;                     // per vertex: its 16th largest |w| (W.row_kth_magnitudes)
+  std::shared_ptr<const CageBinding> drag_floor_for_;
+  std::vector<Eigen::Index> drag_columns_;         // M, sorted: the controls whose columns the GPU holds
+  bool drag_columns_started_ = false;              // a live drag has chosen its columns
+  Eigen::MatrixXd base_controls_, base_positions_; // C0 and B = W C0
+  void upload_drag_weights(const CageBinding& binding, const Eigen::MatrixXd& C);
   bool fast_gpu_weights(const CageBinding& binding) const;
 
   // view / UI state

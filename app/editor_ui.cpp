@@ -351,7 +351,7 @@ void Editor::draw_coordinates_panel() {
       ImGui::SetTooltip("Top-16: a drag uploads only the cage and draws the 16 largest weights per vertex,\n"
                         "corrected to W C exactly whenever the mouse is released. Auto: top-16 above %lld weights.",
                         exact_gpu_weight_limit());
-    if (drag_weights_) ImGui::TextDisabled("GPU: top-%d while dragging, exact when still", kDragTopK);
+    if (drag_fast_) ImGui::TextDisabled("GPU: moved handles' top-%d weights while dragging, exact when still", kDragTopK);
   } else if (scene_.has_cage()) {
     ImGui::TextDisabled("Not bound");
   }

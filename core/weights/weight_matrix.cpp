@@ -39,6 +39,36 @@ void split_rows(Eigen::Index n, double work, Fn&& fn, int max_threads = 0) {
   for (auto& th : pool) th.join();
 }
 
+// Calls row(i, weights) for each row i in [begin, end); weights(fn) calls fn(j, w_ij) for the row's
+// stored weights in increasing j (dense W: the non-zero ones). Dense W is column-major: rows are read
+// from row-major copies of 64-row blocks (a row read in place touches one cache line per weight).
+template <class Row>
+void for_each_row(const WeightMatrix& W, Eigen::Index begin, Eigen::Index end, Row&& row) {
+  constexpr Eigen::Index kBlock = 64;
+  const Eigen::Index nc = W.cols();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block;
+  for (Eigen::Index i = begin; i < end; ++i) {
+    if (W.is_sparse()) {
+      row(i, [&](auto&& fn) {
+        for (SparseRowMatrix::InnerIterator it(W.sparse(), i); it; ++it) fn(Eigen::Index(it.col()), it.value());
+      });
+      continue;
+    }
+    if ((i - begin) % kBlock == 0) {
+      const Eigen::Index len = std::min(kBlock, end - i);
+      if (W.dense().size())
+        block = W.dense().middleRows(i, len);
+      else
+        block = W.dense_float().middleRows(i, len).cast<double>();
+    }
+    const double* weights = block.data() + ((i - begin) % kBlock) * nc;
+    row(i, [&](auto&& fn) {
+      for (Eigen::Index j = 0; j < nc; ++j)
+        if (weights[j] != 0.0) fn(j, weights[j]);
+    });
+  }
+}
+
 template <int L>
 struct FloatLanes {
   typedef float F __attribute__((vector_size(4 * L)));
@@ -249,6 +279,57 @@ Eigen::VectorXd WeightMatrix::column(Eigen::Index j) const {
   return dense_float().col(j).cast<double>();
 }
 
+Eigen::VectorXf WeightMatrix::row_kth_magnitudes(int K) const {
+  if (K <= 0) throw Error("top-K: K must be at least 1 (got " + std::to_string(K) + ")");
+  const Eigen::Index n = rows(), nc = cols();
+  Eigen::VectorXf kth = Eigen::VectorXf::Zero(n);
+  split_rows(n, static_cast<double>(n) * static_cast<double>(nc), [&](Eigen::Index begin, Eigen::Index end) {
+    std::vector<double> magnitudes;
+    magnitudes.reserve(static_cast<size_t>(sparse_ ? 16 : nc));
+    const auto take = [&](Eigen::Index i) {
+      if (magnitudes.size() < static_cast<size_t>(K)) return;
+      std::nth_element(magnitudes.begin(), magnitudes.begin() + (K - 1), magnitudes.end(), std::greater<double>());
+      // Rounded toward zero, so every one of the K largest stays at or above it.
+      const double m = magnitudes[static_cast<size_t>(K - 1)];
+      float f = static_cast<float>(m);
+      if (static_cast<double>(f) > m) f = std::nextafter(f, 0.0f);
+      kth(i) = f;
+    };
+    for_each_row(*this, begin, end, [&](Eigen::Index i, auto&& weights) {
+      magnitudes.clear();
+      weights([&](Eigen::Index, double w) {
+        if (w != 0.0) magnitudes.push_back(std::abs(w));
+      });
+      take(i);
+    });
+  });
+  return kth;
+}
+
+SparseRowMatrix WeightMatrix::columns_at_least(const std::vector<Eigen::Index>& cols, const Eigen::VectorXf& floor) const {
+  const Eigen::Index n = rows();
+  if (floor.size() != n)
+    throw Error("weight matrix: " + std::to_string(floor.size()) + " row floors for " + std::to_string(n) + " rows");
+  for (Eigen::Index j : cols)
+    if (j < 0 || j >= this->cols()) throw Error("weight matrix: no column " + std::to_string(j));
+  // Column j of a dense W is contiguous (column-major): one pass per column.
+  const auto weight = [&](Eigen::Index i, Eigen::Index j) -> double {
+    if (D_.size()) return D_(i, j);
+    return Df_[static_cast<size_t>(j * rows_ + i)];
+  };
+  std::vector<Eigen::Triplet<double>> kept;
+  for (size_t k = 0; k < cols.size(); ++k) {
+    const Eigen::Index j = cols[k];
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double w = sparse_ ? S_.coeff(i, j) : weight(i, j);
+      if (w != 0.0 && std::abs(w) >= floor(i)) kept.emplace_back(static_cast<int>(i), static_cast<int>(k), w);
+    }
+  }
+  SparseRowMatrix S(n, static_cast<Eigen::Index>(cols.size()));
+  S.setFromTriplets(kept.begin(), kept.end());
+  return S;
+}
+
 WeightMatrix& WeightMatrix::operator=(WeightMatrix&& other) noexcept {
   sparse_ = other.sparse_;
   rows_ = other.rows_;
@@ -314,33 +395,13 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
       std::push_heap(heap.begin(), heap.end(), larger);
       weakest = heap.front().magnitude;
     };
-    // Dense W is column-major: rows are read from row-major copies of 64-row blocks (a row read in
-    // place touches one cache line per weight).
-    constexpr Eigen::Index kBlock = 64;
-    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> block;
-    for (Eigen::Index i = begin; i < end; ++i) {
+    for_each_row(*this, begin, end, [&](Eigen::Index i, auto&& weights) {
       heap.clear();
       double affine_sum = 0;
-      if (sparse_) {
-        for (SparseRowMatrix::InnerIterator it(S_, i); it; ++it) {
-          offer(std::abs(it.value()), it.value(), it.col());
-          if (it.col() < affine) affine_sum += it.value();
-        }
-      } else {
-        if ((i - begin) % kBlock == 0) {
-          const Eigen::Index len = std::min(kBlock, end - i);
-          if (D_.size())
-            block = D_.middleRows(i, len);
-          else
-            block = float_rows(i, i + len);
-        }
-        const double* row = block.data() + ((i - begin) % kBlock) * nc;
-        for (Eigen::Index j = 0; j < nc; ++j) {
-          if (row[j] == 0.0) continue;
-          offer(std::abs(row[j]), row[j], j);
-          if (j < affine) affine_sum += row[j];
-        }
-      }
+      weights([&](Eigen::Index j, double w) {
+        offer(std::abs(w), w, j);
+        if (j < affine) affine_sum += w;
+      });
       double kept_affine = 0;
       for (const Entry& e : heap)
         if (e.col < affine) kept_affine += e.value;
@@ -356,7 +417,7 @@ WeightMatrix WeightMatrix::top_k(int K, bool renormalise, Eigen::Index affine_co
         kept_values[slot + k] = heap[k].col < affine ? heap[k].value * scale : heap[k].value;
       }
       kept_count[static_cast<size_t>(i)] = static_cast<int>(heap.size());
-    }
+    });
   });
   // Close up the rows in place (each moves down, never past a row not yet moved).
   int* const outer = S.outerIndexPtr();

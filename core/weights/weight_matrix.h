@@ -59,6 +59,13 @@ class WeightMatrix {
   // (partition of unity is preserved for coordinates that have it). Only the first `affine_cols`
   // columns take part in renormalisation (Green coordinates' face terms are not affine): -1 = all.
   WeightMatrix top_k(int K, bool renormalise = true, Eigen::Index affine_cols = -1) const;
+  // The K-th largest |w| of each row (0 where a row has fewer than K non-zero weights): w_ij is among
+  // row i's top K when |w_ij| >= result(i) (ties may admit a few more). K >= 1.
+  Eigen::VectorXf row_kth_magnitudes(int K) const;
+  // Columns `cols` of W as a #rows x cols.size() sparse matrix, keeping w_ij only where it is non-zero
+  // and |w_ij| >= floor(i) (floor: #rows, e.g. row_kth_magnitudes). The editor's drag weights: the
+  // columns of the controls being moved, each weight kept where it is among its vertex's largest.
+  SparseRowMatrix columns_at_least(const std::vector<Eigen::Index>& cols, const Eigen::VectorXf& floor) const;
 
   // out (#rows x C.cols()) = W * C. C is #cols x k (k = 3 for positions). Multithreaded.
   // Dense W with k = 3 runs on a single-precision copy of W (half the memory traffic; SIMD, AVX2 when

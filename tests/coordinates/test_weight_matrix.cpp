@@ -136,6 +136,34 @@ Eigen::RowVectorXd expected_top_k_row(const MatrixXd& Wd, int i, int K) {
   return expect;
 }
 
+// The editor's drag weights: the moved controls' columns, each weight kept where it is among its
+// row's K largest, equal the same columns of top_k(K) without renormalisation (no ties in random
+// weights), for the double, the single-precision and the sparse storage; bad input is refused.
+TEST(WeightMatrix, ColumnsAtLeastTheRowsKthMagnitudeAreTopKColumns) {
+  MatrixXd Wd = random_weights(300, 40, 21);
+  Wd.row(7).setZero();
+  Wd(7, 3) = 0.5;  // fewer than K non-zero weights: floor 0, the non-zero one kept
+  const std::vector<Eigen::Index> cols = {3, 17, 39};
+  for (const cw::WeightMatrix& W : {cw::WeightMatrix::from_dense(Wd), cw::WeightMatrix::from_dense(Wd).single_precision(),
+                                    cw::WeightMatrix::from_sparse(Wd.sparseView())}) {
+    const MatrixXd stored = W.to_dense();
+    const int K = 6;
+    const Eigen::VectorXf floor = W.row_kth_magnitudes(K);
+    ASSERT_EQ(floor.size(), Wd.rows());
+    EXPECT_EQ(floor(7), 0.0f);
+    const MatrixXd top = W.top_k(K, false).to_dense();
+    const MatrixXd S = MatrixXd(W.columns_at_least(cols, floor));
+    ASSERT_EQ(S.rows(), Wd.rows());
+    ASSERT_EQ(S.cols(), 3);
+    for (size_t k = 0; k < cols.size(); ++k)
+      for (int i = 0; i < Wd.rows(); ++i) EXPECT_EQ(S(i, Eigen::Index(k)), top(i, cols[k])) << "row " << i << " column " << cols[k];
+    EXPECT_EQ(S(7, 0), stored(7, 3));
+    EXPECT_THROW(W.columns_at_least({40}, floor), cw::Error);
+    EXPECT_THROW(W.columns_at_least(cols, Eigen::VectorXf::Zero(3)), cw::Error);
+    EXPECT_THROW(W.row_kth_magnitudes(0), cw::Error);
+  }
+}
+
 // A moved sparse W keeps its arrays: no copy of the weights on the editor's way from top_k to the
 // renderer (Eigen 3.4's SparseMatrix would copy on move).
 TEST(WeightMatrix, SparseWeightsMoveWithoutCopying) {

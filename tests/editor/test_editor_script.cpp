@@ -231,8 +231,8 @@ TEST_F(EditorScript, WithoutADisplayPrintsAHint) {
 }
 
 // GPU weights "top-16 while dragging" on the default scene (3.4M dense weights; auto picks it on
-// llvmpipe, exact on a GPU):
-// every still frame must still draw W C (check-gpu: GPU vs CPU within 1e-4 of the diagonal, which
+// llvmpipe, exact on a GPU; a live drag draws B + the moved handle's column):
+// every still frame, also right after a live handle drag and its undo, must still draw W C (check-gpu: GPU vs CPU within 1e-4 of the diagonal, which
 // the top-16 truncation alone misses by about 2% at the posed cage), after scripted edits and undo.
 TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
   require_xvfb();
@@ -244,6 +244,10 @@ TEST_F(EditorScript, FastGpuWeightsDrawWTimesCOnStillFrames) {
       "check-gpu\n"
       "gpu-weights fast\n"
       "expect-gpu-weights top-16\n"
+      "check-gpu\n"
+      "drag-handle-frames 3 30 -20 4\n"
+      "check-gpu\n"
+      "undo\n"
       "check-gpu\n"
       "select 3 4 5\n"
       "heatmap on\n"
