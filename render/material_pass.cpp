@@ -85,6 +85,7 @@ void Renderer::Impl::create_material_objects() {
 }
 
 void Renderer::Impl::clear_materials() {
+  layer_valid = false;
   if (!material_textures.empty())
     glDeleteTextures(static_cast<GLsizei>(material_textures.size()), material_textures.data());
   material_textures.clear();

@@ -2,6 +2,7 @@
 // with back-face culling of closed meshes, and the heatmap's per-vertex source and range
 // (set_heatmap_column / _values).
 #include <algorithm>
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -41,6 +42,9 @@ void Renderer::Impl::upload_triangles(const Eigen::MatrixXi& T) {
                indices.empty() ? nullptr : indices.data(), GL_STATIC_DRAW);
   glBindVertexArray(0);
   num_triangle_indices = static_cast<GLsizei>(indices.size());
+  triangle_indices = std::move(indices);
+  triangle_indices.shrink_to_fit();
+  layer_valid = false;
 }
 
 // Attribute 2 of the mesh draw (heat): the deform pass's heat column, or set_heatmap_values' values.
@@ -53,7 +57,8 @@ void Renderer::Impl::select_heat_source(bool custom) {
 }
 
 // Depth test on, then the mesh (heatmap program when a heatmap is shown) over the background.
-void Renderer::Impl::draw_mesh(const glm::mat4& view, const glm::mat4& projection) {
+void Renderer::Impl::draw_mesh(const glm::mat4& view, const glm::mat4& projection, GLuint elements, GLsizei first,
+                               GLsizei count) {
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
   if (style.show_mesh && num_vertices > 0 && num_triangle_indices > 0) {
@@ -80,13 +85,21 @@ void Renderer::Impl::draw_mesh(const glm::mat4& view, const glm::mat4& projectio
       glUniform2f(program.uniform("u_heat_range"), static_cast<float>(heat_lo), static_cast<float>(heat_hi));
     }
     glBindVertexArray(draw_vao);
-    glDrawElements(GL_TRIANGLES, num_triangle_indices, GL_UNSIGNED_INT, nullptr);
+    if (elements) {
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, elements);
+      glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT,
+                     reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * sizeof(GLuint)));
+      glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, element_buffer);
+    } else {
+      glDrawElements(GL_TRIANGLES, num_triangle_indices, GL_UNSIGNED_INT, nullptr);
+    }
     glDisable(GL_CULL_FACE);
   }
 }
 
 void Renderer::set_heatmap_column(int column) {
   auto& r = *impl_;
+  r.layer_valid = false;
   if (column < 0 || column >= r.num_controls || r.identity_bound) {
     r.heat_column = -1;
     r.style.show_heatmap = false;
@@ -114,6 +127,7 @@ void Renderer::set_heatmap_values(const Eigen::VectorXd& values, double lo, doub
   if (values.size() != r.num_vertices)
     throw Error("heatmap", "heatmap has " + std::to_string(values.size()) + " values, expected " +
                                std::to_string(r.num_vertices));
+  r.layer_valid = false;
   std::vector<float> data(static_cast<size_t>(values.size()));
   for (Eigen::Index i = 0; i < values.size(); ++i) data[static_cast<size_t>(i)] = static_cast<float>(values(i));
   glBindBuffer(GL_ARRAY_BUFFER, r.heat_custom_buffer);

@@ -46,6 +46,7 @@ void Renderer::Impl::mark_changed_controls(const std::vector<float>& data) {
   if (software_rasterizer && !full_update && !control_start.empty() && data.size() == uploaded_controls.size()) {
     for (size_t j = 0; j + 1 < control_start.size() && !full_update; ++j) {
       if (std::equal(data.begin() + 4 * j, data.begin() + 4 * j + 4, uploaded_controls.begin() + 4 * j)) continue;
+      moved_controls.push_back(static_cast<int>(j));
       for (int k = control_start[j]; k < control_start[j + 1]; ++k) {
         const int v = control_vertices[static_cast<size_t>(k)];
         if (!changed_mark[static_cast<size_t>(v)]) changed_mark[static_cast<size_t>(v)] = 1, changed.push_back(v);

@@ -129,6 +129,8 @@ Renderer::Impl::Impl() {
 }
 
 Renderer::Impl::~Impl() {
+  release_layer();
+  if (layer_elements) glDeleteBuffers(1, &layer_elements);
   destroy_material_objects();
   ring.destroy();
   pairs.destroy();
@@ -192,6 +194,7 @@ void Renderer::Impl::draw(const Camera& camera, int x, int y, int width, int hei
   if (multisample) glEnable(GL_MULTISAMPLE);
   else glDisable(GL_MULTISAMPLE);
   pass_times = PassTimes{};
+  const bool changed_all = deformation_dirty && full_update;  // every vertex redone: no static layer
   update_deformation();
   update_handle_states();
   const float aspect = static_cast<float>(width) / static_cast<float>(std::max(height, 1));
@@ -203,7 +206,9 @@ void Renderer::Impl::draw(const Camera& camera, int x, int y, int width, int hei
   draw_background(x, y, width, height, scissored);
   timer.mark(pass_times.clear_ms);
 
-  draw_mesh(view, projection);  // mesh_pass.cpp
+  // static_layer.cpp (drag frames on software rasterisers), else mesh_pass.cpp
+  if (scissored || !draw_mesh_layered(view, projection, width, height, changed_all)) draw_mesh(view, projection);
+  moved_controls.clear();
   timer.mark(pass_times.mesh_ms);
 
   draw_overlays(view_projection, width, height);  // overlays.cpp

@@ -84,6 +84,9 @@ struct PassTimes {
   double clear_ms = 0;       // clear + background gradient
   double mesh_ms = 0;        // the shaded mesh draw
   double overlays_ms = 0;    // grid, wireframe, cage lines, handles
+  // The mesh pass copied the static layer and drew only the triangles the moving controls reach
+  // (software rasterisers, multisampling off: see render/static_layer.cpp). Set whatever the timing.
+  bool static_layer = false;
 };
 
 class Renderer {
@@ -164,7 +167,9 @@ class Renderer {
   void set_offscreen_samples(int samples);
   // Multisample rasterisation when drawing into a multisampled framebuffer (default on). Off, every
   // pixel is covered and shaded once (aliased edges), which halves the raster cost on llvmpipe: the
-  // editor turns it off while a drag is live and back on for the still frame.
+  // editor turns it off while a drag is live and back on for the still frame. Off on a software
+  // rasteriser, frames that move only the controls of the frame before reuse a static layer of the
+  // triangles those controls cannot reach (render/static_layer.cpp).
   void set_multisample(bool on);
   // True when every triangle edge is shared with its opposite (closed, consistently oriented).
   bool mesh_is_closed() const;

@@ -126,6 +126,7 @@ struct Renderer::Impl {
   ShaderProgram mesh_heatmap{"mesh.vert", "mesh.frag", {}, {"HEATMAP"}};
   ShaderProgram mesh_material{"mesh.vert", "mesh.frag", {}, {"MATERIAL"}};
   ShaderProgram background{"background.vert", "background.frag"};
+  ShaderProgram layer_copy{"background.vert", "layer.frag"};
   ShaderProgram grid{"grid.vert", "grid.frag"};
   ShaderProgram lines{"lines.vert", "lines.frag"};
   ShaderProgram handles{"handles.vert", "handles.frag"};
@@ -169,6 +170,21 @@ struct Renderer::Impl {
   std::vector<int> changed;                           // vertices to re-deform (unsorted, unique)
   std::vector<std::uint8_t> changed_mark;
   std::vector<int> fan_spans, fan_corners;            // CPU copy of the normals pass's fans
+  std::vector<int> moved_controls;                    // controls changed since the last frame (partial)
+
+  // ---- static layer (static_layer.cpp) ----
+  // While the frames of a drag move the same controls, the triangles whose vertices they cannot reach
+  // are drawn once into layer_color / layer_depth; each frame copies them and draws only the others.
+  std::vector<GLuint> triangle_indices;  // CPU copy of element_buffer
+  GLuint layer_fbo = 0, layer_color = 0, layer_depth = 0, layer_elements = 0;
+  int layer_width = 0, layer_height = 0;
+  bool layer_valid = false;
+  std::vector<int> layer_controls;       // sorted: the controls the layer lets move
+  GLsizei layer_still_indices = 0, layer_moving_indices = 0;  // layer_elements: still, then moving
+  glm::mat4 layer_view{1.0f}, layer_projection{1.0f};
+  RenderStyle layer_style;
+  int layer_heat_column = -1;
+  bool layer_heat_custom = false;
 
   // ---- heatmap ----
   int heat_column = -1;
@@ -243,7 +259,19 @@ struct Renderer::Impl {
   // ---- mesh_pass.cpp: triangles, heatmap source, the shaded mesh draw ----
   void upload_triangles(const Eigen::MatrixXi& T);
   void select_heat_source(bool custom);
-  void draw_mesh(const glm::mat4& view, const glm::mat4& projection);
+  // The shaded mesh: every triangle, or `count` indices of `elements` from `first` (the static layer's).
+  void draw_mesh(const glm::mat4& view, const glm::mat4& projection, GLuint elements = 0, GLsizei first = 0,
+                 GLsizei count = -1);
+
+  // ---- static_layer.cpp ----
+  // The mesh drawn through the static layer when this frame may use it (returns false: draw it whole).
+  bool draw_mesh_layered(const glm::mat4& view, const glm::mat4& projection, int width, int height,
+                         bool changed_all);
+  bool layer_matches(const glm::mat4& view, const glm::mat4& projection, int width, int height) const;
+  void build_layer(const glm::mat4& view, const glm::mat4& projection, int width, int height);
+  void ensure_layer_target(int width, int height);
+  void copy_layer(int width, int height);
+  void release_layer();
 
   // ---- material_pass.cpp: material corners and ranges, textures, the material draw ----
   void create_material_objects();

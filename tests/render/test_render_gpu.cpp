@@ -18,6 +18,7 @@
 #include "core/geometry/mesh.h"
 #include "core/base/resources.h"
 #include "core/weights/weight_matrix.h"
+#include "render/camera.h"
 #include "render/context.h"
 #include "render/renderer.h"
 #include "tests/test_meshes.h"
@@ -249,6 +250,61 @@ TEST_F(RenderGpu, PartialUpdatesEqualAFullEvaluation) {
     const Eigen::MatrixXf gpu = r.read_back_deformed_normals();
     for (int i = 0; i < N.rows(); ++i) ASSERT_GT(gpu.row(i).cast<double>().dot(N.row(i)), 1.0 - 1e-4) << "vertex " << i;
   }
+}
+
+// Drag frames on a software rasteriser (multisampling off, one control moving frame after frame) draw
+// the triangles it cannot reach once, into the static layer, and then only the others over it. Each
+// such frame must look like the full draw of the same state (another renderer, multisampling on, which
+// never takes the layer; the target has one sample, so the rasterisation is the same): at most a few
+// pixels differ (equal-depth ties), while the pose itself changes thousands of them.
+TEST_F(RenderGpu, StaticLayerFramesEqualFullDraws) {
+  const cw::Mesh m = uv_sphere(60, 80, 1.0);
+  const int controls = 40;
+  const cw::WeightMatrix W = cw::WeightMatrix::from_dense(random_weights(m.num_vertices(), controls, 61)).top_k(4);
+  Eigen::MatrixXd C = random_controls(controls, 62);
+  C.col(2).array() -= 5.0;
+  cw::Renderer layered, full;
+  for (cw::Renderer* r : {&layered, &full}) {
+    r->set_mesh(m);
+    r->set_weights(W);
+    r->set_controls(C);
+    r->set_offscreen_samples(0);
+  }
+  if (!layered.software_rasterizer()) GTEST_SKIP() << "the static layer is for software rasterisers";
+  layered.set_multisample(false);
+  full.set_multisample(true);
+  cw::Camera camera;
+  camera.frame(W.apply(C), 1.0f);
+  constexpr int kSize = 160;
+  const auto differing = [](const cw::Image& a, const cw::Image& b) {
+    int n = 0;
+    for (size_t i = 0; i < a.rgba.size(); i += 4)
+      n += !std::equal(a.rgba.begin() + long(i), a.rgba.begin() + long(i) + 3, b.rgba.begin() + long(i));
+    return n;
+  };
+  cw::Image previous = full.render_image(camera, kSize, kSize);
+  EXPECT_EQ(differing(layered.render_image(camera, kSize, kSize), previous), 0);
+  int layer_frames = 0;
+  for (int frame = 0; frame < 6; ++frame) {
+    const int handle = frame < 4 ? 7 : 11;  // a second control: a new layer
+    C.row(handle) += Eigen::RowVector3d(0.25, -0.2, 0.15);
+    layered.set_controls(C);
+    full.set_controls(C);
+    const cw::Image a = layered.render_image(camera, kSize, kSize);
+    layer_frames += layered.last_pass_times().static_layer;
+    const cw::Image b = full.render_image(camera, kSize, kSize);
+    EXPECT_FALSE(full.last_pass_times().static_layer);
+    EXPECT_LE(differing(a, b), 4) << "frame " << frame;
+    EXPECT_GT(differing(b, previous), 100) << "frame " << frame << ": the pose should change the picture";
+    previous = b;
+  }
+  EXPECT_EQ(layer_frames, 6);
+  // A changed view builds a new layer in the same frame.
+  camera.yaw += 20.0f;
+  C.row(7) += Eigen::RowVector3d(0.1, 0.1, 0.1);
+  layered.set_controls(C);
+  full.set_controls(C);
+  EXPECT_LE(differing(layered.render_image(camera, kSize, kSize), full.render_image(camera, kSize, kSize)), 4);
 }
 
 TEST_F(RenderGpu, ManyControlsFitTheTextureBufferPath) {
