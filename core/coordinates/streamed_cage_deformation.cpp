@@ -1,8 +1,6 @@
 #include "core/coordinates/streamed_cage_deformation.h"
 
 #include <algorithm>
-#include <atomic>
-#include <mutex>
 
 #include "core/base/error.h"
 #include "core/base/thread_count.h"
@@ -16,21 +14,31 @@ void keep_top_k(CageBinding& b, int topk) {
     b.W = b.W.top_k(topk, true, b.method == CoordMethod::Green ? b.rest_cage.rows() : Eigen::Index(-1));
 }
 
-// The block's binding with --topk applied (Green coordinates renormalise their vertex columns only).
-CageBinding bind_block(const Eigen::MatrixXd& V, Eigen::Index begin, Eigen::Index end, const Mesh& cage,
-                       CoordMethod method, const BindOptions& one_thread, int topk) {
-  CageBinding b = bind_cage(V.middleRows(begin, end - begin), cage, method, one_thread);
-  keep_top_k(b, topk);
-  return b;
-}
-
 }  // namespace
 
-void check_block_positions(const Eigen::MatrixXd& V) {
+BlockBinder::BlockBinder(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method, const BindOptions& options)
+    : V_(V), cage_(cage), method_(method), one_thread_(options) {
   if (V.cols() != 3) throw Error("mesh positions must have 3 coordinates");
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     if (!V.row(i).allFinite())
       throw Error("mesh vertex " + std::to_string(i + 1) + " has a NaN or infinite coordinate");
+  one_thread_.threads = 1;
+  probe_ = bind_cage(V.topRows(1), cage, method, one_thread_);
+  probe_mec_ = probe_.mec;
+}
+
+CageBinding BlockBinder::bind(Eigen::Index begin, Eigen::Index end) {
+  CageBinding b = bind_cage(V_.middleRows(begin, end - begin), cage_, method_, one_thread_);
+  std::lock_guard<std::mutex> lock(mutex_);
+  outside_ += b.outside_count;
+  mec_.add(b.mec);
+  return b;
+}
+
+void BlockBinder::finish(int& outside_count, MecReport& mec, std::vector<std::string>& warnings) const {
+  outside_count = outside_;
+  mec = mec_;
+  replace_mec_warning(warnings, probe_mec_, mec_, one_thread_.mec_prior);
 }
 
 StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& cage, const Eigen::MatrixXd& posed,
@@ -50,36 +58,20 @@ StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& c
     return result;
   }
 
-  check_block_positions(V);
-  BindOptions one_thread = options;
-  one_thread.threads = 1;
-  // The first vertex alone on this thread: it validates the inputs once (a bad cage fails before any
-  // thread starts) and gives the controls, which depend on the cage alone, and the warnings. A whole
-  // first block here kept the other threads idle for a block's time.
-  const Eigen::Index blocks = (n + kStreamBlockRows - 1) / kStreamBlockRows;
-  CageBinding probe = bind_block(V, 0, 1, cage, method, one_thread, topk);
-  const Eigen::MatrixXd C = probe.controls(posed);
+  BlockBinder binder(V, cage, method, options);
+  const Eigen::MatrixXd C = binder.probe().controls(posed);
   result.V.resize(n, 3);
-  result.method = probe.method;
-  result.warnings = std::move(probe.warnings);
-  const MecReport probe_mec = probe.mec;  // mec's warning counts one vertex: replaced by the whole count below
-  MecReport mec;
-  probe = CageBinding{};
-
-  std::mutex mec_mutex;
-  std::atomic<int> outside{0};
+  result.method = binder.probe().method;
+  result.warnings = std::move(binder.probe().warnings);
   // Every block, one per chunk, taken on demand by the worker threads.
+  const Eigen::Index blocks = (n + kStreamBlockRows - 1) / kStreamBlockRows;
   parallel_chunks(blocks, options.threads, 1, progress, [&](long long chunk, long long, int) {
     const Eigen::Index begin = chunk * kStreamBlockRows, end = std::min(n, begin + kStreamBlockRows);
-    const CageBinding b = bind_block(V, begin, end, cage, method, one_thread, topk);
+    CageBinding b = binder.bind(begin, end);
+    keep_top_k(b, topk);
     result.V.middleRows(begin, end - begin) = b.W.apply_exact(C);
-    outside += b.outside_count;
-    std::lock_guard<std::mutex> lock(mec_mutex);
-    mec.add(b.mec);
   });
-  result.outside_count = outside;
-  result.mec = mec;
-  replace_mec_warning(result.warnings, probe_mec, mec, options.mec_prior);
+  binder.finish(result.outside_count, result.mec, result.warnings);
   return result;
 }
 

@@ -10,6 +10,7 @@
 //          renormalised; Green coordinates: over the vertex columns), progress (0..1, false cancels).
 // Output:  deformed #V x 3, equal to bind_cage(...).W (top-K'd) .apply_exact(controls(posed)) row for row,
 //          plus the binding's outside count, warnings and effective method.
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -27,9 +28,30 @@ struct StreamedDeformation {
   MecReport mec;                      // mec only: over every block
 };
 
-// The input check of block-by-block binds (here and single_precision_binding): positions are #V x 3 and
-// finite, else cw::Error naming the first bad vertex by its mesh index (a block would name it by its own).
-void check_block_positions(const Eigen::MatrixXd& V);
+// The block-by-block bind shared by deform_cage_streamed and bind_cage_single_precision. The constructor
+// checks V (#V x 3, finite, a bad vertex named by its mesh index, not its index in a block) and binds its
+// first vertex alone: the probe carries what depends on the cage only (effective method, controls,
+// warnings), and a bad cage fails there, before any worker starts. bind() then binds any rows on one
+// thread and may be called from many threads at once; finish() writes the outside count and mec's
+// report summed over every block bound, with mec's warning counting them all.
+class BlockBinder {
+ public:
+  BlockBinder(const Eigen::MatrixXd& V, const Mesh& cage, CoordMethod method, const BindOptions& options);
+  CageBinding& probe() { return probe_; }
+  CageBinding bind(Eigen::Index begin, Eigen::Index end);
+  void finish(int& outside_count, MecReport& mec, std::vector<std::string>& warnings) const;
+
+ private:
+  const Eigen::MatrixXd& V_;
+  const Mesh& cage_;
+  CoordMethod method_;
+  BindOptions one_thread_;
+  CageBinding probe_;
+  MecReport probe_mec_;  // the probe's own report, whose count its warning states
+  std::mutex mutex_;
+  int outside_ = 0;
+  MecReport mec_;
+};
 
 StreamedDeformation deform_cage_streamed(const Eigen::MatrixXd& V, const Mesh& cage, const Eigen::MatrixXd& posed,
                                          CoordMethod method, const BindOptions& options = {}, int topk = 0,
